@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(travd VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+# -O2 is the shipped optimisation level; NDEBUG stays off so contract asserts run in tests.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g")
+
+option(TRAVD_BUILD_TESTS "Build the test suite" ON)
+option(TRAVD_BUILD_BENCH "Build the benchmarks" ON)
+
+include(cmake/TravdTarget.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(src)
+add_subdirectory(tools)
+
+if(TRAVD_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(CTest)
+  include(Catch)
+  add_subdirectory(tests)
+endif()
+if(TRAVD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

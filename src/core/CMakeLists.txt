@@ -1,0 +1,1 @@
+travd_stage(core SOURCES geometry.cpp DEPS Eigen3::Eigen)

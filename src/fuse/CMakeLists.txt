@@ -1,0 +1,1 @@
+travd_stage(fuse SOURCES traversability_map.cpp DEPS travd_label)

@@ -1,0 +1,1 @@
+travd_stage(grid SOURCES sparse_grid.cpp DEPS travd_core)

@@ -1,0 +1,94 @@
+// Sparse 3D grid of one frame's points (paper III-C).
+//
+// Purpose: discretise the frame's map-frame points into cubic cells
+// (cell_m, 4 cm by default). Cells are grouped into columns by their (x, y)
+// index; inside a column they are ordered by z. Each cell keeps the mean point
+// and the mean normal of what fell in it.
+//
+// Implementation (chosen by benchmark against the paper's unordered_map of
+// std::map, see bench/bench_grid.cpp): an LSD radix sort of the points by
+// (column, z) as two O(n) counting sorts over the frame's dense bounding box.
+// The box doubles as an O(1) perfect hash from (ix, iy) to the column. Same
+// semantics as the paper's structure: instantiate only non-empty cells, access
+// any cell and its neighbours, iterate a column's cells in z order.
+//
+// Contract: no I/O, no clock, no threads. reserve() sizes every buffer; build()
+// does not allocate while the frame fits what was reserved (it grows, once, if
+// not). Cell index (ix, iy, iz) = floor(coordinate / cell_m), so cell
+// boundaries are the same in every frame and in the ground truth.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "core/types.hpp"
+
+namespace travd {
+
+struct GridConfig {
+  double cell_m = 0.04;
+};
+
+struct GridCell {
+  Eigen::Vector3f mean_point_m = Eigen::Vector3f::Zero();
+  Eigen::Vector3f mean_normal = Eigen::Vector3f::Zero();  // unit, or zero if no normal fell in
+  std::int32_t iz = 0;
+  std::uint32_t point_count = 0;
+  std::uint32_t normal_count = 0;
+};
+
+struct GridColumn {
+  std::int32_t ix = 0;
+  std::int32_t iy = 0;
+  std::uint32_t first_cell = 0;  // index into cells(), cells ordered by iz
+  std::uint32_t cell_count = 0;
+};
+
+class SparseGrid {
+ public:
+  explicit SparseGrid(const GridConfig& config = {});
+
+  // Sizes buffers for up to max_points points spread over a bounding box of up
+  // to max_columns columns.
+  void reserve(std::size_t max_points, std::size_t max_columns);
+
+  // Replaces the grid's content with the given points (camera frame, NaN =
+  // skip) and normals (camera frame, NaN = no normal) moved into the map frame.
+  void build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
+             const CameraToMap& camera_to_map);
+
+  // Same, for points and normals already in the map frame (ground truth).
+  void build_map_frame(std::span<const Eigen::Vector3f> points_map,
+                       std::span<const Eigen::Vector3f> normals_map);
+
+  [[nodiscard]] std::span<const GridColumn> columns() const { return columns_; }
+  [[nodiscard]] std::span<const GridCell> cells() const { return cells_; }
+  [[nodiscard]] std::span<const GridCell> cells_of(const GridColumn& column) const {
+    return std::span<const GridCell>(cells_).subspan(column.first_cell, column.cell_count);
+  }
+  // Index into columns() of column (ix, iy), or -1 when it holds no cell.
+  [[nodiscard]] std::int64_t find_column(std::int32_t ix, std::int32_t iy) const;
+
+  [[nodiscard]] double cell_m() const { return cell_m_; }
+  [[nodiscard]] std::int32_t cell_index(double coordinate_m) const;
+
+ private:
+  template <bool kTransform>
+  void build_impl(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
+                  const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation);
+
+  double cell_m_;
+  float inv_cell_;
+  // Frame bounding box of column indices (inclusive min, size).
+  std::int32_t box_min_ix_ = 0, box_min_iy_ = 0, box_width_ = 0, box_height_ = 0;
+  std::vector<std::int32_t> box_column_;       // box cell -> column index or -1
+  std::vector<std::uint32_t> box_count_;       // counting-sort scratch
+  std::vector<std::uint32_t> point_order_;     // point indices sorted by (column, z)
+  std::vector<std::uint32_t> scratch_order_;   // first radix pass (by z)
+  std::vector<std::int32_t> point_ix_, point_iy_, point_iz_;
+  std::vector<Eigen::Vector3f> point_map_, normal_map_;
+  std::vector<GridColumn> columns_;
+  std::vector<GridCell> cells_;
+};
+
+}  // namespace travd

@@ -1,0 +1,1 @@
+travd_stage(label SOURCES labeller.cpp DEPS travd_grid)

@@ -1,0 +1,87 @@
+// Per-frame traversability labels of the sparse grid's columns (paper III-D..F).
+//
+// Rules, in the map frame (z up), per column (ix, iy):
+//  * Vehicle height (III-D): walk the column's cells upwards from the lowest;
+//    at the first free gap taller than robot_height_m every cell above is
+//    discarded (it cannot touch the robot). The rest are "kept".
+//  * Step (III-E, horizontal as intended): a kept cell is a step if any kept
+//    cell of any column whose centre lies within step_radius_m in x-y (its own
+//    column included) differs from it in z by more than max_step_m. A 3D ball
+//    of radius d = max_step_m, as printed, could never contain such a cell.
+//  * Slope (III-F): a column is steep if a kept cell's mean normal makes an
+//    angle of more than max_slope_deg with the vertical (|n.z| < cos a_max).
+//    The steep mask is then *opened* with a cross of arm slope_filter_arm_cells
+//    (erosion = min over the cross first, then dilation = max), which removes
+//    strips at most 2*arm cells wide (a step's riser) and keeps real slopes.
+//    As printed, Eq. 9-10 apply max then min (a closing), which would do the
+//    opposite of what the text says they are for. Columns not observed in the
+//    frame take no part in the min/max.
+//  * Eq. 11: non-traversable = steep(opened) OR step.
+//
+// Contract: no I/O, no clock, no threads. label() writes into a caller-owned
+// FrameLabels whose buffers are reused (reserve once); nothing allocates while
+// the frame fits the reservation.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "grid/sparse_grid.hpp"
+
+namespace travd {
+
+struct LabelConfig {
+  double robot_height_m = 0.50;
+  double max_step_m = 0.10;
+  double step_radius_m = 0.10;
+  double max_slope_deg = 15.0;
+  int slope_filter_arm_cells = 1;
+  // Cells with fewer points are ignored (isolated flying pixels).
+  int min_points_per_cell = 1;
+};
+
+// Why a column is non-traversable (bit set), for diagnostics and rendering.
+enum LabelReason : std::uint8_t {
+  kReasonNone = 0,
+  kReasonStep = 1u << 0,
+  kReasonSlope = 1u << 1,
+  kReasonSlopeRaw = 1u << 2,  // steep before the opening (informational)
+  kReasonOverhang = 1u << 3,  // kept cells include something above the ground (niche)
+};
+
+struct ColumnLabel {
+  std::int32_t ix = 0;
+  std::int32_t iy = 0;
+  Traversability label = Traversability::kTraversable;
+  std::uint8_t reasons = kReasonNone;
+  std::uint16_t kept_cells = 0;   // the column's lowest kept_cells cells are kept
+  float height_m = 0.0f;          // z of the highest kept cell's mean point
+  float range_m = 0.0f;           // camera to that point, for the sensor model
+};
+
+struct FrameLabels {
+  std::vector<ColumnLabel> columns;  // same order as SparseGrid::columns()
+  void reserve(std::size_t max_columns) { columns.reserve(max_columns); }
+};
+
+class Labeller {
+ public:
+  Labeller(const LabelConfig& config, double cell_m);
+
+  void reserve(std::size_t max_columns);
+
+  // camera_position_map: the camera centre in the map frame (for range_m).
+  void label(const SparseGrid& grid, const Eigen::Vector3d& camera_position_map, FrameLabels& out);
+
+  [[nodiscard]] const LabelConfig& config() const { return config_; }
+
+ private:
+  LabelConfig config_;
+  double cell_m_;
+  float cos_max_slope_;
+  std::vector<std::int8_t> neighbour_dx_, neighbour_dy_;  // columns within step_radius_m
+  std::vector<float> kept_min_z_, kept_max_z_;            // per column, over kept cells
+  std::vector<std::uint8_t> steep_raw_, steep_eroded_;
+};
+
+}  // namespace travd

@@ -1,0 +1,1 @@
+travd_test(fuse SOURCES test_traversability_map.cpp DEPS travd_fuse)

@@ -1,0 +1,198 @@
+#include <catch2/catch.hpp>
+
+#include "label/labeller.hpp"
+#include "support/surfaces.hpp"
+
+using travd::ColumnLabel;
+using travd::FrameLabels;
+using travd::Labeller;
+using travd::LabelConfig;
+using travd::SparseGrid;
+using travd::Traversability;
+using travd::test::Cloud;
+
+namespace {
+
+struct Labelled {
+  SparseGrid grid{travd::GridConfig{0.04}};
+  FrameLabels labels;
+  const ColumnLabel* at(std::int32_t ix, std::int32_t iy) const {
+    const auto c = grid.find_column(ix, iy);
+    return c < 0 ? nullptr : &labels.columns[static_cast<std::size_t>(c)];
+  }
+  bool non_traversable(std::int32_t ix, std::int32_t iy) const {
+    const ColumnLabel* l = at(ix, iy);
+    REQUIRE(l != nullptr);
+    return l->label == Traversability::kNonTraversable;
+  }
+  std::size_t count_non_traversable() const {
+    std::size_t n = 0;
+    for (const auto& l : labels.columns) n += l.label == Traversability::kNonTraversable;
+    return n;
+  }
+};
+
+Labelled run(const Cloud& cloud, const LabelConfig& config = {}) {
+  Labelled out;
+  out.grid.build_map_frame(cloud.points, cloud.normals);
+  Labeller labeller(config, 0.04);
+  labeller.label(out.grid, Eigen::Vector3d(0, 0, 1), out.labels);
+  return out;
+}
+
+// A step of the given height at x = 0 (floor below for x < 0, platform for x >= 0).
+Cloud step_scene(double height_m) {
+  Cloud cloud;
+  travd::test::add_plane(cloud, -1.0, 0.0, -0.5, 0.5, 0.0);
+  travd::test::add_riser(cloud, 0.0, -0.5, 0.5, 0.0, height_m, -1.f);
+  travd::test::add_plane(cloud, 0.0, 1.0, -0.5, 0.5, height_m);
+  return cloud;
+}
+
+}  // namespace
+
+TEST_CASE("a step 1 cm below z_max is traversable, 1 cm above it is not", "[label][step]") {
+  const LabelConfig config;  // max_step_m 0.10, step_radius_m 0.10
+  // The riser's normals are horizontal: keep the slope rule out of this test.
+  LabelConfig no_slope = config;
+  no_slope.max_slope_deg = 89.9;
+  {
+    const Labelled low = run(step_scene(config.max_step_m - 0.01), no_slope);
+    CHECK(low.count_non_traversable() == 0);
+  }
+  {
+    const Labelled high = run(step_scene(config.max_step_m + 0.01), no_slope);
+    // Floor columns are ix <= -1, the platform (and the riser) ix >= 0. Column
+    // centres are 4 cm apart, so a column sees the other level when one of its
+    // columns lies within 10 cm: ix -2..1 do; -3 and 2 are 12 cm from the
+    // nearest column of the other level.
+    CHECK(high.non_traversable(-2, 0));
+    CHECK(high.non_traversable(-1, 0));
+    CHECK(high.non_traversable(0, 0));
+    CHECK(high.non_traversable(1, 0));
+    CHECK_FALSE(high.non_traversable(-3, 0));
+    CHECK_FALSE(high.non_traversable(2, 0));
+    CHECK_FALSE(high.non_traversable(-20, 0));
+    CHECK_FALSE(high.non_traversable(20, 0));
+    const ColumnLabel* edge = high.at(-1, 0);
+    CHECK((edge->reasons & travd::kReasonStep) != 0);
+  }
+}
+
+TEST_CASE("the step neighbourhood is horizontal, not a 3D ball", "[label][step]") {
+  // Two single cells 11 cm apart in z and 8 cm apart in x: 13.6 cm in 3D, so a
+  // ball of radius 10 cm would never see the step. The horizontal rule does.
+  Cloud cloud;
+  cloud.add({0.02f, 0.02f, 0.0f}, Eigen::Vector3f::UnitZ());
+  cloud.add({0.10f, 0.02f, 0.11f}, Eigen::Vector3f::UnitZ());
+  // And a third cell 12 cm away in x at the same height difference: outside d.
+  cloud.add({-0.10f, 0.02f, 0.11f}, Eigen::Vector3f::UnitZ());
+  const Labelled l = run(cloud);
+  CHECK(l.non_traversable(0, 0));
+  CHECK(l.non_traversable(2, 0));
+  CHECK_FALSE(l.non_traversable(-3, 0));
+}
+
+TEST_CASE("a slope 1 degree under alpha_max is traversable, 1 degree over is not", "[label][slope]") {
+  const LabelConfig config;  // 15 degrees
+  {
+    Cloud cloud;
+    travd::test::add_ramp(cloud, 0.0, 1.0, -0.5, 0.5, config.max_slope_deg - 1.0);
+    CHECK(run(cloud).count_non_traversable() == 0);
+  }
+  {
+    Cloud cloud;
+    travd::test::add_ramp(cloud, 0.0, 1.0, -0.5, 0.5, config.max_slope_deg + 1.0);
+    const Labelled l = run(cloud);
+    CHECK(l.count_non_traversable() == l.labels.columns.size());
+    CHECK((l.at(10, 0)->reasons & travd::kReasonSlope) != 0);
+    CHECK((l.at(10, 0)->reasons & travd::kReasonStep) == 0);
+  }
+}
+
+TEST_CASE("the opening removes a 1-cell steep strip and keeps a 6-cell one", "[label][slope]") {
+  // A flat floor whose normals are tilted 30 degrees in a strip of columns.
+  auto strip_scene = [](int width_cells) {
+    Cloud cloud;
+    travd::test::add_plane(cloud, -1.0, 1.0, -0.5, 0.5, 0.0);
+    const Eigen::Vector3f tilted(std::sin(0.5236f), 0.f, std::cos(0.5236f));
+    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+      const int ix = static_cast<int>(std::floor(cloud.points[i].x() / 0.04));
+      if (ix >= 0 && ix < width_cells) cloud.normals[i] = tilted;
+    }
+    return cloud;
+  };
+  {
+    const Labelled one = run(strip_scene(1));
+    CHECK(one.count_non_traversable() == 0);
+    CHECK((one.at(0, 0)->reasons & travd::kReasonSlopeRaw) != 0);  // it was steep before the opening
+  }
+  {
+    const Labelled two = run(strip_scene(2));
+    CHECK(two.count_non_traversable() == 0);  // strips up to 2 * arm wide go
+  }
+  {
+    const Labelled six = run(strip_scene(6));
+    for (int ix = 0; ix < 6; ++ix) CHECK(six.non_traversable(ix, 0));
+    CHECK_FALSE(six.non_traversable(-1, 0));
+    CHECK_FALSE(six.non_traversable(6, 0));
+    // 6 columns wide x 26 rows (y in [-0.5, 0.5) spans iy -13..12), all kept.
+    CHECK(six.count_non_traversable() == 6 * 26);
+  }
+}
+
+TEST_CASE("a closing (max then min, as Eq. 9-10 are printed) would keep the 1-cell strip", "[label][slope]") {
+  // Documents why the filter is an opening: with the printed order the thin
+  // strip survives. Computed here by hand on a 1D profile.
+  const std::vector<int> steep = {0, 0, 1, 0, 0};
+  std::vector<int> dilated(steep.size()), closed(steep.size());
+  for (std::size_t i = 1; i + 1 < steep.size(); ++i) dilated[i] = std::max({steep[i - 1], steep[i], steep[i + 1]});
+  for (std::size_t i = 1; i + 1 < steep.size(); ++i) closed[i] = std::min({dilated[i - 1], dilated[i], dilated[i + 1]});
+  CHECK(closed[2] == 1);
+  // ... while the labeller, which opens, removes it (previous test).
+}
+
+TEST_CASE("vehicle height: a low overhang blocks, a high one is discarded", "[label][height]") {
+  LabelConfig config;  // robot_height_m 0.5
+  {
+    Cloud cloud;
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.0);
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.30);  // niche ceiling 30 cm up
+    const Labelled l = run(cloud, config);
+    CHECK(l.non_traversable(10, 10));
+    CHECK((l.at(10, 10)->reasons & travd::kReasonOverhang) != 0);
+    CHECK(l.at(10, 10)->kept_cells == 2);
+  }
+  {
+    Cloud cloud;
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.0);
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.80);  // table top 80 cm up
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.85);  // and something on it
+    const Labelled l = run(cloud, config);
+    CHECK(l.count_non_traversable() == 0);
+    CHECK(l.at(10, 10)->kept_cells == 1);
+    CHECK(l.at(10, 10)->height_m == Approx(0.0).margin(1e-6));
+  }
+}
+
+TEST_CASE("range is the distance from the camera to the column's top kept cell", "[label]") {
+  Cloud cloud;
+  cloud.add({3.02f, 0.02f, 0.0f}, Eigen::Vector3f::UnitZ());
+  Labelled out;
+  out.grid.build_map_frame(cloud.points, cloud.normals);
+  Labeller labeller(LabelConfig{}, 0.04);
+  labeller.label(out.grid, Eigen::Vector3d(0.02, 0.02, 4.0), out.labels);
+  REQUIRE(out.labels.columns.size() == 1);
+  CHECK(out.labels.columns[0].range_m == Approx(5.0).epsilon(1e-5));
+}
+
+TEST_CASE("cells below min_points_per_cell are ignored", "[label]") {
+  Cloud cloud;
+  travd::test::add_plane(cloud, 0.0, 0.4, 0.0, 0.4, 0.0);
+  cloud.add({0.22f, 0.22f, 0.30f}, Eigen::Vector3f::UnitZ());  // one flying pixel 30 cm up
+  LabelConfig config;
+  config.min_points_per_cell = 1;
+  CHECK(run(cloud, config).count_non_traversable() > 0);
+  config.min_points_per_cell = 2;
+  CHECK(run(cloud, config).count_non_traversable() == 0);
+}
