@@ -22,13 +22,15 @@ pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
-add_subdirectory(src)
-add_subdirectory(tools)
-
 if(TRAVD_BUILD_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(CTest)
   include(Catch)
+endif()
+
+add_subdirectory(src)
+add_subdirectory(tools)
+if(TRAVD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(TRAVD_BUILD_BENCH)

@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libboost-dev catch2 libbenchmark-dev
   libpng-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libfreenect-dev libsocketcan-dev libsystemd-dev
+  qemu-system-x86 busybox-static can-utils cpio
 )
 
 missing=()

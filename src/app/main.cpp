@@ -1,1 +1,60 @@
-// placeholder: being written
+// travd: traversability analysis for a depth camera (see README.md).
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App cli{"travd: which ground in front of the robot is safe to drive on"};
+  cli.require_subcommand(1);
+
+  travd::app::ReplayOptions replay;
+  auto* replay_cmd = cli.add_subcommand("replay", "Fuse a recorded TUM-layout depth sequence into a map");
+  replay_cmd->add_option("sequence", replay.sequence_dir, "Sequence directory (depth.txt, depth/*.png, ...)")
+      ->required();
+  replay_cmd->add_option("--out", replay.out_dir, "Output directory for map.yaml, map.pgm, map.png")->required();
+  replay_cmd->add_option("--config", replay.config_path, "TOML config (default: built-in defaults)");
+  replay_cmd->add_flag("--frame-labels", replay.frame_labels, "Also write each frame's labelled depth image");
+  replay_cmd->add_option("--max-frames", replay.max_frames, "Stop after this many frames (0: all)");
+  replay_cmd->add_flag("--quiet", replay.quiet, "No progress lines");
+
+  travd::app::LabelOptions label;
+  auto* label_cmd = cli.add_subcommand("label", "Label a single depth image (the paper's Fig. 1)");
+  label_cmd->add_option("depth", label.depth_png, "16-bit depth PNG")->required();
+  label_cmd->add_option("--gravity", label.gravity, "gx,gy,gz in the camera optical frame, pointing down")
+      ->required();
+  label_cmd->add_option("--intrinsics", label.intrinsics, "fx,fy,cx,cy in pixels (default: Kinect)");
+  label_cmd->add_option("--depth-scale", label.depth_units_per_m, "PNG units per metre (default 5000)");
+  label_cmd->add_option("--config", label.config_path, "TOML config");
+  label_cmd->add_option("--out", label.out_png, "Output PNG")->required();
+
+  travd::app::ScoreOptions score;
+  auto* score_cmd = cli.add_subcommand("score", "Score a map against a ground-truth map");
+  score_cmd->add_option("map", score.estimate_yaml, "Estimated map.yaml")->required();
+  score_cmd->add_option("truth", score.truth_yaml, "Ground-truth map.yaml")->required();
+  score_cmd->add_option("--max-wrong-pct", score.max_wrong_pct, "Fail (exit 1) above this % wrong");
+  score_cmd->add_option("--max-false-traversable-pct", score.max_false_traversable_pct,
+                        "Fail (exit 1) above this % false-traversable");
+
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = cli.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    if (*replay_cmd) return travd::app::run_replay(replay);
+    if (*label_cmd) return travd::app::run_label(label);
+    if (*score_cmd) return travd::app::run_score(score);
+  } catch (const travd::InputError& e) {
+    std::fprintf(stderr, "travd: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "travd: error: %s\n", e.what());
+    return 2;
+  }
+  return 2;
+}

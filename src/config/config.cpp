@@ -1,1 +1,441 @@
-// placeholder: being written
+#include "config/config.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <type_traits>
+#include <variant>
+
+#include <toml++/toml.h>
+
+#include "core/error.hpp"
+
+namespace travd {
+namespace {
+
+// ------------------------------------------------------------ field table
+//
+// Adding a key = adding one row to kFields (and, for a new table, a struct
+// member of TravdConfig); the parser, the range checks, to_toml() and the
+// documentation check in the tests all read this table.
+
+using FloatRef = double& (*)(TravdConfig&);
+using IntRef = int& (*)(TravdConfig&);
+using BoolRef = bool& (*)(TravdConfig&);
+using StringRef = std::string& (*)(TravdConfig&);
+using FieldRef = std::variant<FloatRef, IntRef, BoolRef, StringRef>;
+
+template <auto kSection, auto kMember>
+auto& member_of(TravdConfig& config) {
+  return (config.*kSection).*kMember;
+}
+
+// Numeric interval; open ends are written "(" / ")".
+struct Range {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool min_open = false;
+  bool max_open = false;
+
+  [[nodiscard]] bool contains(double v) const {
+    const bool above = min_open ? v > min : v >= min;
+    const bool below = max_open ? v < max : v <= max;
+    return above && below;  // false for NaN
+  }
+};
+constexpr Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+constexpr Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
+constexpr Range open_open(double lo, double hi) { return {lo, hi, true, true}; }
+
+struct Field {
+  std::string_view table;
+  std::string_view key;
+  FieldRef ref;
+  Range range;            // numeric keys only; bool and string rows pass {}
+  std::string_view unit;  // "" when dimensionless
+  std::string_view doc;
+};
+
+// Binds a row to TravdConfig::table.key so the TOML key is the member name by
+// construction.
+#define TRAVD_CONFIG_KEY(table, key) \
+  #table, #key, &member_of<&TravdConfig::table, &decltype(TravdConfig::table)::key>
+
+const std::array kFields = {
+    // [normals]
+    Field{TRAVD_CONFIG_KEY(normals, window_m), closed(0.01, 0.5), "m",
+          "edge of the metric patch each normal window covers"},
+    Field{TRAVD_CONFIG_KEY(normals, min_half_window_px), closed(1, kMaxSupportedHalfWindowPx), "px",
+          "smallest half window (far surfaces); <= max_half_window_px"},
+    Field{TRAVD_CONFIG_KEY(normals, max_half_window_px), closed(1, kMaxSupportedHalfWindowPx), "px",
+          "largest half window (near surfaces)"},
+    Field{TRAVD_CONFIG_KEY(normals, min_valid_fraction), open_closed(0.0, 1.0), "",
+          "share of window pixels that must hold depth for a normal"},
+    Field{TRAVD_CONFIG_KEY(normals, discontinuity_jump_m_at_1m), open_closed(0.0, 1.0), "m",
+          "neighbour depth jump marking a discontinuity at 1 m (scales with z^2)"},
+    Field{TRAVD_CONFIG_KEY(normals, min_depth_m), closed_open(0.05, kMaxSupportedDepthM), "m",
+          "nearer depths are invalid; < max_depth_m"},
+    Field{TRAVD_CONFIG_KEY(normals, max_depth_m), open_closed(0.05, kMaxSupportedDepthM), "m",
+          "farther depths are invalid"},
+    // [grid]
+    Field{TRAVD_CONFIG_KEY(grid, cell_m), closed(0.005, 0.5), "m", "edge of the cubic grid cells and map cells"},
+    // [label]
+    Field{TRAVD_CONFIG_KEY(label, robot_height_m), open_closed(0.0, 5.0), "m",
+          "free gap above which cells cannot touch the robot"},
+    Field{TRAVD_CONFIG_KEY(label, max_step_m), open_closed(0.0, 1.0), "m", "tallest step the robot can climb"},
+    Field{TRAVD_CONFIG_KEY(label, step_radius_m), closed(0.0, 1.0), "m",
+          "x-y radius searched for steps; <= 16 grid cells"},
+    Field{TRAVD_CONFIG_KEY(label, max_slope_deg), open_closed(0.0, 89.0), "deg", "steepest drivable slope"},
+    Field{TRAVD_CONFIG_KEY(label, slope_filter_arm_cells), closed(0, 8), "cells",
+          "arm of the cross opening the steep mask (0 = no opening)"},
+    Field{TRAVD_CONFIG_KEY(label, min_points_per_cell), closed(1, 100000), "points",
+          "cells with fewer points are ignored"},
+    Field{TRAVD_CONFIG_KEY(label, detect_drops), {}, "",
+          "apply the step rule across drop edges hidden in their own shadow (beyond the paper)"},
+    Field{TRAVD_CONFIG_KEY(label, distrust_truncated_columns), {}, "",
+          "no traversable verdict near a column cut by the image border (false = paper)"},
+    // [fuse]
+    Field{TRAVD_CONFIG_KEY(fuse, min_probability), open_open(0.0, 0.5), "",
+          "lower clamp of the non-traversable probability; < 0.5 - unknown_band"},
+    Field{TRAVD_CONFIG_KEY(fuse, max_probability), open_open(0.5, 1.0), "",
+          "upper clamp of the non-traversable probability; > 0.5 + unknown_band"},
+    Field{TRAVD_CONFIG_KEY(fuse, unknown_band), closed_open(0.0, 0.5), "",
+          "cells within this of probability 0.5 are unknown"},
+    Field{TRAVD_CONFIG_KEY(fuse, min_range_m), closed(0.01, 10.0), "m",
+          "ranges below this are raised to it in the sensor model"},
+    // [replay]
+    Field{TRAVD_CONFIG_KEY(replay, max_gravity_disagreement_deg), open_closed(0.0, 180.0), "deg",
+          "IMU gravity vs pose disagreement that gets a frame reported"},
+    Field{TRAVD_CONFIG_KEY(replay, max_time_difference_s), closed(0.0, 1.0), "s",
+          "largest depth-to-pose / depth-to-IMU timestamp gap still paired"},
+};
+
+#undef TRAVD_CONFIG_KEY
+
+constexpr std::array<std::string_view, 5> kTables = {"normals", "grid", "label", "fuse", "replay"};
+
+// A relation between keys; violation() returns "" when it holds. The error is
+// reported at the first of keys that the file sets.
+struct Relation {
+  std::array<std::string_view, 2> keys;
+  std::string (*violation)(const TravdConfig&);
+};
+
+std::string format_number(double value);
+
+// Messages name both keys, since the error is reported at whichever the file sets.
+const std::array kRelations = {
+    Relation{{"normals.min_half_window_px", "normals.max_half_window_px"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.normals.min_half_window_px <= c.normals.max_half_window_px) return {};
+               return "normals.min_half_window_px (" + std::to_string(c.normals.min_half_window_px) +
+                      ") must be <= normals.max_half_window_px (" + std::to_string(c.normals.max_half_window_px) +
+                      ")";
+             }},
+    Relation{{"normals.min_depth_m", "normals.max_depth_m"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.normals.min_depth_m < c.normals.max_depth_m) return {};
+               return "normals.min_depth_m (" + format_number(c.normals.min_depth_m) +
+                      " m) must be < normals.max_depth_m (" + format_number(c.normals.max_depth_m) + " m)";
+             }},
+    Relation{{"label.step_radius_m", "grid.cell_m"},
+             [](const TravdConfig& c) -> std::string {
+               // The labeller visits every column within the radius for every
+               // kept cell; beyond 16 cells the cost explodes for no benefit.
+               if (c.label.step_radius_m <= 16.0 * c.grid.cell_m) return {};
+               return "label.step_radius_m (" + format_number(c.label.step_radius_m) +
+                      " m) must be <= 16 * grid.cell_m (" + format_number(16.0 * c.grid.cell_m) + " m)";
+             }},
+    Relation{{"fuse.unknown_band", "fuse.max_probability"},
+             [](const TravdConfig& c) -> std::string {
+               // Otherwise a clamped cell could never leave "unknown".
+               if (0.5 + c.fuse.unknown_band < c.fuse.max_probability) return {};
+               return "0.5 + fuse.unknown_band (" + format_number(0.5 + c.fuse.unknown_band) +
+                      ") must be < fuse.max_probability (" + format_number(c.fuse.max_probability) +
+                      "), else no cell can become non-traversable";
+             }},
+    Relation{{"fuse.unknown_band", "fuse.min_probability"},
+             [](const TravdConfig& c) -> std::string {
+               if (0.5 - c.fuse.unknown_band > c.fuse.min_probability) return {};
+               return "0.5 - fuse.unknown_band (" + format_number(0.5 - c.fuse.unknown_band) +
+                      ") must be > fuse.min_probability (" + format_number(c.fuse.min_probability) +
+                      "), else no cell can become traversable";
+             }},
+};
+
+// ------------------------------------------------------------ formatting
+
+// Shortest text that reads back as the same double, always TOML-float shaped.
+std::string format_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  std::array<char, 32> buffer{};
+  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
+  std::string text(buffer.data(), result.ptr);
+  if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+std::string format_range(const Range& range, bool integer) {
+  const auto bound = [integer](double v) {
+    return integer ? std::to_string(static_cast<long long>(v)) : format_number(v);
+  };
+  return std::string(range.min_open ? "(" : "[") + bound(range.min) + ", " + bound(range.max) +
+         (range.max_open ? ")" : "]");
+}
+
+std::string toml_string(const std::string& value) {
+  std::string out = "\"";
+  for (const char c : value) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char escape[8];
+          std::snprintf(escape, sizeof escape, "\\u%04x", static_cast<unsigned>(c));
+          out += escape;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    case toml::node_type::none: break;
+  }
+  return "nothing";
+}
+
+std::string full_key(const Field& field) { return std::string(field.table) + "." + std::string(field.key); }
+
+std::string known_keys_of(std::string_view table) {
+  std::string list;
+  for (const Field& field : kFields) {
+    if (field.table != table) continue;
+    if (!list.empty()) list += ", ";
+    list += field.key;
+  }
+  return list;
+}
+
+std::string known_tables() {
+  std::string list;
+  for (const std::string_view table : kTables) {
+    if (!list.empty()) list += ", ";
+    list += "[" + std::string(table) + "]";
+  }
+  return list;
+}
+
+// ------------------------------------------------------------ parsing
+
+int line_of(const toml::node& node) { return static_cast<int>(node.source().begin.line); }
+
+// Entries of a TOML table in file order (toml++ keeps them sorted by key), so
+// the first error reported is the first in the file.
+std::vector<std::pair<std::string_view, const toml::node*>> in_file_order(const toml::table& table) {
+  std::vector<std::pair<std::string_view, const toml::node*>> entries;
+  for (auto&& [key, node] : table) entries.emplace_back(key.str(), &node);
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+    const auto& pa = a.second->source().begin;
+    const auto& pb = b.second->source().begin;
+    return pa.line != pb.line ? pa.line < pb.line : pa.column < pb.column;
+  });
+  return entries;
+}
+
+class FieldSetter {
+ public:
+  FieldSetter(const std::string& source, const Field& field, const toml::node& node, TravdConfig& config)
+      : source_(source), field_(field), node_(node), config_(config) {}
+
+  void operator()(FloatRef ref) const {
+    double value = 0.0;
+    if (const auto* f = node_.as_floating_point()) {
+      value = f->get();
+    } else if (const auto* i = node_.as_integer()) {
+      value = static_cast<double>(i->get());
+    } else {
+      fail("expected a number, got " + type_name(node_));
+    }
+    if (!field_.range.contains(value)) {
+      fail("must be in " + format_range(field_.range, false) + unit_suffix() + ", got " + format_number(value));
+    }
+    ref(config_) = value;
+  }
+
+  void operator()(IntRef ref) const {
+    const auto* i = node_.as_integer();
+    if (i == nullptr) {
+      fail(node_.is_floating_point() ? "expected an integer, got a float (write it without a decimal point)"
+                                     : "expected an integer, got " + type_name(node_));
+    }
+    const std::int64_t value = i->get();
+    if (!field_.range.contains(static_cast<double>(value))) {
+      fail("must be in " + format_range(field_.range, true) + unit_suffix() + ", got " + std::to_string(value));
+    }
+    ref(config_) = static_cast<int>(value);  // the range lies within int
+  }
+
+  void operator()(BoolRef ref) const {
+    const auto* b = node_.as_boolean();
+    if (b == nullptr) fail("expected true or false, got " + type_name(node_));
+    ref(config_) = b->get();
+  }
+
+  void operator()(StringRef ref) const {
+    const auto* s = node_.as_string();
+    if (s == nullptr) fail("expected a string, got " + type_name(node_));
+    ref(config_) = s->get();
+  }
+
+ private:
+  [[nodiscard]] std::string unit_suffix() const {
+    return field_.unit.empty() ? std::string() : " " + std::string(field_.unit);
+  }
+  [[noreturn]] void fail(const std::string& message) const {
+    throw InputError(source_, line_of(node_), "key '" + full_key(field_) + "': " + message);
+  }
+
+  const std::string& source_;
+  const Field& field_;
+  const toml::node& node_;
+  TravdConfig& config_;
+};
+
+}  // namespace
+
+TravdConfig parse_config(std::string_view text, const std::string& source_name) {
+  toml::table document;
+  try {
+    document = toml::parse(text, source_name);
+  } catch (const toml::parse_error& error) {
+    throw InputError(source_name, static_cast<int>(error.source().begin.line),
+                     "TOML syntax error: " + std::string(error.description()));
+  }
+
+  TravdConfig config;
+  std::map<std::string, int, std::less<>> key_lines;  // "table.key" -> line, for relations
+  for (const auto& [table_name, table_node] : in_file_order(document)) {
+    if (std::find(kTables.begin(), kTables.end(), table_name) == kTables.end()) {
+      const std::string what = table_node->is_table() ? "unknown table '[" + std::string(table_name) + "]'"
+                                                      : "key '" + std::string(table_name) + "': not inside a table";
+      throw InputError(source_name, line_of(*table_node), what + " (known tables: " + known_tables() + ")");
+    }
+    const toml::table* table = table_node->as_table();
+    if (table == nullptr) {
+      throw InputError(source_name, line_of(*table_node),
+                       "key '" + std::string(table_name) + "': expected a table, got " + type_name(*table_node));
+    }
+    for (const auto& [key, node] : in_file_order(*table)) {
+      const auto field = std::find_if(kFields.begin(), kFields.end(), [&](const Field& f) {
+        return f.table == table_name && f.key == key;
+      });
+      if (field == kFields.end()) {
+        throw InputError(source_name, line_of(*node),
+                         "key '" + std::string(table_name) + "." + std::string(key) + "': unknown key (known in [" +
+                             std::string(table_name) + "]: " + known_keys_of(table_name) + ")");
+      }
+      std::visit(FieldSetter(source_name, *field, *node, config), field->ref);
+      key_lines[full_key(*field)] = line_of(*node);
+    }
+  }
+
+  for (const Relation& relation : kRelations) {
+    const std::string message = relation.violation(config);
+    if (message.empty()) continue;
+    std::string_view reported = relation.keys[0];
+    int line = 0;
+    for (const std::string_view key : relation.keys) {
+      if (const auto it = key_lines.find(key); it != key_lines.end()) {
+        reported = key;
+        line = it->second;
+        break;
+      }
+    }
+    throw InputError(source_name, line, "key '" + std::string(reported) + "': " + message);
+  }
+  return config;
+}
+
+TravdConfig load_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, std::string("cannot open config: ") + std::strerror(errno));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path, "cannot read config");
+  return parse_config(text, path);
+}
+
+std::string to_toml(const TravdConfig& config) {
+  TravdConfig effective = config;  // the accessors take a mutable config
+  TravdConfig defaults;
+  std::string out = "# travd configuration (effective values)\n";
+  for (const std::string_view table : kTables) {
+    out += "\n[" + std::string(table) + "]\n";
+    for (const Field& field : kFields) {
+      if (field.table != table) continue;
+      std::string value, default_value, range;
+      std::visit(
+          [&](auto ref) {
+            using Ref = decltype(ref);
+            if constexpr (std::is_same_v<Ref, FloatRef>) {
+              value = format_number(ref(effective));
+              default_value = format_number(ref(defaults));
+              range = format_range(field.range, false);
+            } else if constexpr (std::is_same_v<Ref, IntRef>) {
+              value = std::to_string(ref(effective));
+              default_value = std::to_string(ref(defaults));
+              range = format_range(field.range, true);
+            } else if constexpr (std::is_same_v<Ref, BoolRef>) {
+              value = ref(effective) ? "true" : "false";
+              default_value = ref(defaults) ? "true" : "false";
+            } else {
+              value = toml_string(ref(effective));
+              default_value = toml_string(ref(defaults));
+            }
+          },
+          field.ref);
+      out += "# " + std::string(field.doc) + ".\n# ";
+      if (!field.unit.empty()) out += "unit " + std::string(field.unit) + ", ";
+      if (!range.empty()) out += "range " + range + ", ";
+      out += "default " + default_value + "\n" + std::string(field.key) + " = " + value + "\n";
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> config_keys() {
+  std::vector<std::string> keys;
+  for (const std::string_view table : kTables) {
+    for (const Field& field : kFields) {
+      if (field.table == table) keys.push_back(full_key(field));
+    }
+  }
+  return keys;
+}
+
+}  // namespace travd

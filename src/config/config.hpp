@@ -19,8 +19,9 @@
 //   * values out of range, including the relations between keys
 //     (min_half_window_px <= max_half_window_px, min_depth_m < max_depth_m, ...)
 //   * an unreadable file                 "FILE: cannot open ..."
-// The accepted ranges also keep every stage's constructor preconditions, so a
-// config that loads never makes a stage throw std::invalid_argument.
+// The accepted ranges include every stage constructor's config-only
+// preconditions; limits that also depend on the camera (the normals'
+// exactness bound on field of view x max_depth_m) are left to the stage.
 #pragma once
 
 #include <string>
@@ -55,7 +56,7 @@ TravdConfig load_config(const std::string& path);
 TravdConfig parse_config(std::string_view text, const std::string& source_name);
 
 // The effective values as TOML that parse_config accepts and reads back to the
-// same values, every key commented with its unit and range.
+// same values, every key commented with its unit, range and default.
 std::string to_toml(const TravdConfig& config);
 
 // Every accepted key as "table.key", in file order (for documentation checks).

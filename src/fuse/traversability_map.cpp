@@ -120,7 +120,8 @@ void TraversabilityMap::update(std::int32_t ix, std::int32_t iy, Traversability 
 
 void TraversabilityMap::integrate(const FrameLabels& labels) {
   for (const ColumnLabel& column : labels.columns) {
-    if (column.kept_cells == 0) continue;  // nothing usable observed there this frame
+    // Nothing usable observed there this frame, or too little around it to say.
+    if (column.kept_cells == 0 || !column.conclusive) continue;
     update(column.ix, column.iy, column.label, column.range_m, column.height_m);
   }
 }

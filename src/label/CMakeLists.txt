@@ -1,1 +1,1 @@
-travd_stage(label SOURCES labeller.cpp DEPS travd_grid)
+travd_stage(label SOURCES labeller.cpp drop_edges.cpp DEPS travd_grid)

@@ -33,7 +33,8 @@ void Labeller::reserve(std::size_t max_columns) {
   steep_eroded_.reserve(max_columns);
 }
 
-void Labeller::label(const SparseGrid& grid, const Eigen::Vector3d& camera_position_map, FrameLabels& out) {
+void Labeller::label(const SparseGrid& grid, const Eigen::Vector3d& camera_position_map, FrameLabels& out,
+                     std::span<const DropEdge> drops, std::span<const TruncatedColumn> truncated) {
   const auto columns = grid.columns();
   const std::size_t n = columns.size();
   out.columns.resize(n);
@@ -99,6 +100,30 @@ void Labeller::label(const SparseGrid& grid, const Eigen::Vector3d& camera_posit
     }
   }
 
+  // The step rule across drop edges: the hidden lower level is taken to start
+  // in the edge's column, as close as it can be.
+  if (config_.detect_drops) {
+    for (const DropEdge& drop : drops) {
+      for (std::size_t j = 0; j < neighbour_dx_.size(); ++j) {
+        const std::int64_t other = grid.find_column(drop.ix + neighbour_dx_[j], drop.iy + neighbour_dy_[j]);
+        if (other < 0) continue;
+        const auto o = static_cast<std::size_t>(other);
+        if (!std::isnan(kept_max_z_[o]) && kept_max_z_[o] - drop.low_z_m > max_step) {
+          out.columns[o].reasons |= kReasonStep | kReasonDrop;
+        }
+      }
+    }
+  }
+
+  if (config_.distrust_truncated_columns) {
+    for (const TruncatedColumn& t : truncated) {
+      for (std::size_t j = 0; j < neighbour_dx_.size(); ++j) {
+        const std::int64_t other = grid.find_column(t.ix + neighbour_dx_[j], t.iy + neighbour_dy_[j]);
+        if (other >= 0) out.columns[static_cast<std::size_t>(other)].reasons |= kReasonIncomplete;
+      }
+    }
+  }
+
   // Slope rule (III-F): opening of the steep mask with a cross. Erosion first
   // (a column stays steep only if every observed column of its cross is), then
   // dilation (a column becomes steep if any observed column of its cross
@@ -130,6 +155,7 @@ void Labeller::label(const SparseGrid& grid, const Eigen::Vector3d& camera_posit
     // Eq. 11: non-traversable if either the (opened) slope or the step rule says so.
     lab.label = (lab.reasons & (kReasonSlope | kReasonStep)) ? Traversability::kNonTraversable
                                                              : Traversability::kTraversable;
+    lab.conclusive = lab.label == Traversability::kNonTraversable || !(lab.reasons & kReasonIncomplete);
   }
 }
 

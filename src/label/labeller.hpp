@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "grid/sparse_grid.hpp"
+#include "label/drop_edges.hpp"
 
 namespace travd {
 
@@ -38,6 +39,13 @@ struct LabelConfig {
   int slope_filter_arm_cells = 1;
   // Cells with fewer points are ignored (isolated flying pixels).
   int min_points_per_cell = 1;
+  // Apply the step rule across drop edges (see drop_edges.hpp); beyond the paper.
+  bool detect_drops = true;
+  // No traversable verdict within step_radius_m of a column the frame saw only
+  // in part (see TruncatedColumn): "no step found" there is no evidence of
+  // safety. A step found is evidence whatever the neighbourhood. false: the
+  // paper's behaviour.
+  bool distrust_truncated_columns = true;
 };
 
 // Why a column is non-traversable (bit set), for diagnostics and rendering.
@@ -47,6 +55,8 @@ enum LabelReason : std::uint8_t {
   kReasonSlope = 1u << 1,
   kReasonSlopeRaw = 1u << 2,  // steep before the opening (informational)
   kReasonOverhang = 1u << 3,  // kept cells include something above the ground (niche)
+  kReasonDrop = 1u << 4,      // within step_radius_m of a drop edge's hidden lower level
+  kReasonIncomplete = 1u << 5,  // neighbourhood not observed enough for a traversable verdict
 };
 
 struct ColumnLabel {
@@ -55,6 +65,7 @@ struct ColumnLabel {
   Traversability label = Traversability::kTraversable;
   std::uint8_t reasons = kReasonNone;
   std::uint16_t kept_cells = 0;   // the column's lowest kept_cells cells are kept
+  bool conclusive = true;         // false: traversable as far as seen, too little seen to say
   float height_m = 0.0f;          // z of the highest kept cell's mean point
   float range_m = 0.0f;           // camera to that point, for the sensor model
 };
@@ -71,7 +82,10 @@ class Labeller {
   void reserve(std::size_t max_columns);
 
   // camera_position_map: the camera centre in the map frame (for range_m).
-  void label(const SparseGrid& grid, const Eigen::Vector3d& camera_position_map, FrameLabels& out);
+  // drops: the frame's drop edges (ignored unless config.detect_drops);
+  // truncated: its partly seen columns (ignored unless distrust_truncated_columns).
+  void label(const SparseGrid& grid, const Eigen::Vector3d& camera_position_map, FrameLabels& out,
+             std::span<const DropEdge> drops = {}, std::span<const TruncatedColumn> truncated = {});
 
   [[nodiscard]] const LabelConfig& config() const { return config_; }
 

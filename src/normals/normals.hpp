@@ -12,11 +12,29 @@
 // cancellation that float E[xx]-E[x]^2 integral images suffer far from the
 // origin; only the final 3x3 eigen problem runs in floating point.
 //
-// Contract: no I/O, no clock, no threads. The estimator allocates every buffer
-// in its constructor for the intrinsics it is given; compute() then never
-// allocates. Pixels without depth get a NaN point; pixels whose window holds
-// too few valid points or straddles a depth discontinuity get a NaN normal.
-// Normals are unit length and oriented towards the camera (n . p < 0).
+// Contract: no I/O, no clock, no threads, no globals (one estimator per
+// thread). The estimator allocates every buffer in its constructor for the
+// intrinsics it is given; compute() then never allocates. Integral rows are
+// kept in a rolling band of 2 * max_half_window_px + 2 rows (1.6 MB at
+// 640 px, k = 12) rather than a full 25 MB image, so they stay in cache.
+//
+// Per pixel (u, v) with depth z:
+//   point   p = ((u - cx) / fx * z, (v - cy) / fy * z, z); NaN when z is 0,
+//           non-finite or outside [min_depth_m, max_depth_m].
+//   window  half size k = int(clamp(0.5 * window_m * fx / z, min, max) + 0.5),
+//           [u-k, u+k] x [v-k, v+k] clipped to the image.
+//   normal  eigenvector of the smallest eigenvalue of the window's covariance,
+//           unit length, n . p < 0; NaN when p is NaN or the window
+//             - has fewer valid pixels than min_valid_fraction * (clipped area),
+//             - contains an edge pixel: one whose depth jumps to any of its
+//               4 neighbours by more than discontinuity_jump_m_at_1m * z^2
+//               (z the nearer of the two, both valid); both pixels of a jump
+//               are edge pixels, so the rule is symmetric,
+//             - is line-like: l2 / l3 below ~1e-3, with l1 <= l2 <= l3 the
+//               covariance eigenvalues (the points are nearly collinear).
+// Both paths decide validity from the same exact sums with the same
+// operations, so their NaN masks and points are identical; their normals
+// differ by rounding (well under 0.01 deg where l1 / l2 < 0.3).
 #pragma once
 
 #include <cstdint>
@@ -45,6 +63,11 @@ struct NormalsConfig {
 };
 
 // Hard limits that keep the fixed-point integral images exact (all sums < 2^53).
+// With q the largest |coordinate| in quanta (81921 at 10 m) and n = (2k+1)^2
+// pixels per window, the window terms N*S and P*P^T reach n^2 q^2 = 7.96e15
+// at k = 16, below 2^53 = 9.007e15; an image channel sums at most
+// 640*480*q^2 = 2.06e15. The constructor re-checks both bounds for the actual
+// field of view, so optics with |x| or |y| > z at max_depth_m may be refused.
 inline constexpr double kPointQuantumM = 1.0 / 8192.0;
 inline constexpr double kMaxSupportedDepthM = 10.0;
 inline constexpr int kMaxSupportedHalfWindowPx = 16;
@@ -52,24 +75,31 @@ inline constexpr int kMaxSupportedImagePixels = 640 * 480;
 
 enum class NormalsPath : std::uint8_t {
   kScalar,  // reference: straightforward per pixel, Eigen's direct 3x3 solver
-  kSimd,    // vectorised: AVX2 when the CPU has it, else falls back to kScalar
+  kSimd,    // vectorised: AVX2+FMA when the CPU has them and the image is at
+            // least 8 pixels wide, else falls back to kScalar
 };
 
 class NormalEstimator {
  public:
   // Throws std::invalid_argument when the config or intrinsics are outside the
-  // supported limits above (the config loader checks these first).
+  // supported limits above (the config loader checks these first): needs
+  // window_m > 0, 1 <= min_half_window_px <= max_half_window_px <= 16,
+  // 0 < min_valid_fraction <= 1, discontinuity_jump_m_at_1m > 0,
+  // 0 < min_depth_m < max_depth_m <= 10, 1..640*480 pixels, fx, fy > 0.
   NormalEstimator(const NormalsConfig& config, const Intrinsics& intrinsics,
                   NormalsPath path = NormalsPath::kSimd);
   ~NormalEstimator();
   NormalEstimator(NormalEstimator&&) noexcept;
   NormalEstimator& operator=(NormalEstimator&&) noexcept;
 
-  // depth must have the estimator's resolution; out is resized on first use
-  // only (same resolution afterwards means no allocation).
+  // depth must have the estimator's resolution (else std::invalid_argument:
+  // a wiring error, not bad sensor data); out is resized on first use only
+  // (same resolution afterwards means no allocation). Every pixel of out is
+  // rewritten on every call.
   void compute(const DepthImage& depth, NormalImage& out);
 
   // The path actually used (kSimd degrades to kScalar without AVX2).
+  // A moved-from estimator may only be destroyed or assigned to.
   [[nodiscard]] NormalsPath path() const;
 
  private:

@@ -1,1 +1,442 @@
-// placeholder: being written
+// AVX2 + FMA kernel of the integral-image normals (paper III-B, "packed
+// structures": here four doubles, since the sums must stay exact).
+//
+// Same steps and the same validity decisions as the scalar kernel in
+// normals.cpp (see normals_kernel.hpp); what differs is only how the work is
+// laid out:
+//   - integral rows are built 4 pixels at a time: the point channels are formed
+//     side by side, transposed into one [x y z n][xx xy xz yy][yz zz e 0]
+//     entry per pixel, and added into the running row prefix as 3 vectors;
+//   - window sums are 12 aligned vector loads per pixel, then 4 pixels are
+//     transposed so the exact covariance and the validity tests run 4-wide;
+//   - the eigen step runs 8 pixels at a time in float on the exact covariance
+//     rounded to float: the smallest eigenvector of C is the dominant one of adj(C)
+//     (eigenvalues l2 l3 > l1 l3 >= l1 l2), so squaring adj(C) twice and
+//     applying the result to its largest column is power iteration of order 8;
+//     the error shrinks as (l1 / l2)^8, with no branches.
+//
+// Only intrinsics and functions with internal linkage live here (see
+// normals_kernel.hpp for why nothing from Eigen or std may be instantiated).
+
+#include <immintrin.h>
+
+#include <cstddef>
+
+#include "normals/normals_kernel.hpp"
+
+namespace travd::normals_detail {
+namespace {
+
+using Index = std::ptrdiff_t;
+
+// GCC does not inline every helper on its own at -O2 (a Sym3 returned through
+// the stack cost 10 % of the frame); these are all meant to dissolve.
+#define TRAVD_INLINE [[gnu::always_inline]] inline
+
+TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
+TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
+
+TRAVD_INLINE __m256d round_half_even(__m256d v) {
+  return _mm256_round_pd(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+}
+
+// Rows r0..r3 become columns: afterwards r_i holds lane i of each input.
+TRAVD_INLINE void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3) {
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1);
+  const __m256d t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
+  const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
+  r0 = _mm256_permute2f128_pd(t0, t2, 0x20);
+  r1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+  r2 = _mm256_permute2f128_pd(t0, t2, 0x31);
+  r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+// Eight (x, y, z) triples to 24 packed floats.
+TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
+  const __m256i i0 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
+  const __m256i i1 = _mm256_setr_epi32(2, 3, 3, 3, 4, 4, 4, 5);
+  const __m256i i2 = _mm256_setr_epi32(5, 5, 6, 6, 6, 7, 7, 7);
+  const __m256 o0 =
+      _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, i0), _mm256_permutevar8x32_ps(y, i0), 0x92),
+                      _mm256_permutevar8x32_ps(z, i0), 0x24);
+  const __m256 o1 =
+      _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, i1), _mm256_permutevar8x32_ps(y, i1), 0x24),
+                      _mm256_permutevar8x32_ps(z, i1), 0x49);
+  const __m256 o2 =
+      _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, i2), _mm256_permutevar8x32_ps(y, i2), 0x49),
+                      _mm256_permutevar8x32_ps(z, i2), 0x92);
+  _mm256_storeu_ps(dst, o0);
+  _mm256_storeu_ps(dst + 8, o1);
+  _mm256_storeu_ps(dst + 16, o2);
+}
+
+// Sums of one integral entry over columns [c0, c1) and the rows between the
+// top and bottom integral rows: (B[c1] - B[c0]) - (T[c1] - T[c0]), each
+// difference a partial sum below 2^53, so exact.
+TRAVD_INLINE void window_sum(const double* top, const double* bottom, Index c0, Index c1, __m256d& s0, __m256d& s1,
+                             __m256d& s2) {
+  const double* t0 = top + c0 * kEntryDoubles;
+  const double* t1 = top + c1 * kEntryDoubles;
+  const double* b0 = bottom + c0 * kEntryDoubles;
+  const double* b1 = bottom + c1 * kEntryDoubles;
+  s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
+                     _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
+  s1 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 4), _mm256_load_pd(b0 + 4)),
+                     _mm256_sub_pd(_mm256_load_pd(t1 + 4), _mm256_load_pd(t0 + 4)));
+  s2 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 8), _mm256_load_pd(b0 + 8)),
+                     _mm256_sub_pd(_mm256_load_pd(t1 + 8), _mm256_load_pd(t0 + 8)));
+}
+
+struct Sym3 {
+  __m256 xx, xy, xz, yy, yz, zz;
+};
+
+TRAVD_INLINE Sym3 square(const Sym3& a) {
+  Sym3 b;
+  b.xx = _mm256_fmadd_ps(a.xx, a.xx, _mm256_fmadd_ps(a.xy, a.xy, _mm256_mul_ps(a.xz, a.xz)));
+  b.xy = _mm256_fmadd_ps(a.xx, a.xy, _mm256_fmadd_ps(a.xy, a.yy, _mm256_mul_ps(a.xz, a.yz)));
+  b.xz = _mm256_fmadd_ps(a.xx, a.xz, _mm256_fmadd_ps(a.xy, a.yz, _mm256_mul_ps(a.xz, a.zz)));
+  b.yy = _mm256_fmadd_ps(a.xy, a.xy, _mm256_fmadd_ps(a.yy, a.yy, _mm256_mul_ps(a.yz, a.yz)));
+  b.yz = _mm256_fmadd_ps(a.xy, a.xz, _mm256_fmadd_ps(a.yy, a.yz, _mm256_mul_ps(a.yz, a.zz)));
+  b.zz = _mm256_fmadd_ps(a.xz, a.xz, _mm256_fmadd_ps(a.yz, a.yz, _mm256_mul_ps(a.zz, a.zz)));
+  return b;
+}
+
+// Unit eigenvector of the smallest eigenvalue of 8 covariances. C needs no
+// scaling: its entries are below 2^53 ~ 9e15, so adj(C) stays below 1e32, and
+// for a window that passed the spread test adj(C) is not small (its trace is
+// m2 >= 1e-3 tr^2 with tr >= 1 quantum^2).
+TRAVD_INLINE void smallest_eigenvector(const Sym3& c, __m256& nx, __m256& ny, __m256& nz) {
+  Sym3 a;
+  a.xx = _mm256_fmsub_ps(c.yy, c.zz, _mm256_mul_ps(c.yz, c.yz));
+  a.xy = _mm256_fmsub_ps(c.xz, c.yz, _mm256_mul_ps(c.xy, c.zz));
+  a.xz = _mm256_fmsub_ps(c.xy, c.yz, _mm256_mul_ps(c.xz, c.yy));
+  a.yy = _mm256_fmsub_ps(c.xx, c.zz, _mm256_mul_ps(c.xz, c.xz));
+  a.yz = _mm256_fmsub_ps(c.xy, c.xz, _mm256_mul_ps(c.xx, c.yz));
+  a.zz = _mm256_fmsub_ps(c.xx, c.yy, _mm256_mul_ps(c.xy, c.xy));
+  // Scale adj(C) to trace ~1 (any scale will do, so the 12-bit reciprocal is
+  // enough) so that adj^8 neither overflows nor underflows.
+  const __m256 inv_trace = _mm256_rcp_ps(_mm256_add_ps(_mm256_add_ps(a.xx, a.yy), a.zz));
+  a.xx = _mm256_mul_ps(a.xx, inv_trace);
+  a.xy = _mm256_mul_ps(a.xy, inv_trace);
+  a.xz = _mm256_mul_ps(a.xz, inv_trace);
+  a.yy = _mm256_mul_ps(a.yy, inv_trace);
+  a.yz = _mm256_mul_ps(a.yz, inv_trace);
+  a.zz = _mm256_mul_ps(a.zz, inv_trace);
+  const Sym3 b = square(square(a));  // adj^4 / tr^4
+
+  // The column with the largest diagonal has the largest share of the
+  // dominant eigenvector; one more product gives adj^8 applied to a basis vector.
+  const __m256 pick_y = _mm256_cmp_ps(b.yy, b.xx, _CMP_GT_OQ);
+  const __m256 diag_xy = _mm256_max_ps(b.xx, b.yy);
+  const __m256 pick_z = _mm256_cmp_ps(b.zz, diag_xy, _CMP_GT_OQ);
+  __m256 vx = _mm256_blendv_ps(b.xx, b.xy, pick_y);
+  __m256 vy = _mm256_blendv_ps(b.xy, b.yy, pick_y);
+  __m256 vz = _mm256_blendv_ps(b.xz, b.yz, pick_y);
+  vx = _mm256_blendv_ps(vx, b.xz, pick_z);
+  vy = _mm256_blendv_ps(vy, b.yz, pick_z);
+  vz = _mm256_blendv_ps(vz, b.zz, pick_z);
+  const __m256 wx = _mm256_fmadd_ps(b.xx, vx, _mm256_fmadd_ps(b.xy, vy, _mm256_mul_ps(b.xz, vz)));
+  const __m256 wy = _mm256_fmadd_ps(b.xy, vx, _mm256_fmadd_ps(b.yy, vy, _mm256_mul_ps(b.yz, vz)));
+  const __m256 wz = _mm256_fmadd_ps(b.xz, vx, _mm256_fmadd_ps(b.yz, vy, _mm256_mul_ps(b.zz, vz)));
+  const __m256 len2 = _mm256_fmadd_ps(wx, wx, _mm256_fmadd_ps(wy, wy, _mm256_mul_ps(wz, wz)));
+  // rsqrt plus one Newton step: |n| = 1 to ~1e-7, far cheaper than sqrt + div.
+  const __m256 r = _mm256_rsqrt_ps(len2);
+  const __m256 inv_len = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), r),
+                                       _mm256_fnmadd_ps(_mm256_mul_ps(len2, r), r, _mm256_set1_ps(3.0f)));
+  nx = _mm256_mul_ps(wx, inv_len);
+  ny = _mm256_mul_ps(wy, inv_len);
+  nz = _mm256_mul_ps(wz, inv_len);
+}
+
+class Avx2Kernel {
+ public:
+  Avx2Kernel(const KernelView& view, const KernelFrame& frame) : k_(view), f_(frame) {}
+
+  void run() {
+    double* first = slot(0);
+    const Index first_doubles = k_.ring_row_entries * kEntryDoubles;
+    for (Index i = 0; i < first_doubles; i += 4) _mm256_store_pd(first + i, _mm256_setzero_pd());
+
+    // Padded depth rows r and r + 1 around the integral row being built, and
+    // the down-neighbour jumps of rows r - 1 (none for r = 0) and r.
+    int mid = 0;
+    int down = 1;
+    int jumps_above = 1;
+    int jumps_below = 2;
+    load_row(padded(k_.padded_rows, mid), 0);
+    load_row(padded(k_.padded_rows, down), 1);
+    float* above = padded(k_.jump_rows, jumps_above);
+    for (int u = 0; u < k_.width_px; u += 8) _mm256_storeu_ps(above + u, _mm256_setzero_ps());
+    int built = 0;
+    for (int v = 0; v < k_.height_px; ++v) {
+      const int needed = min_int(v + k_.max_half_window_px + 1, k_.height_px);
+      while (built < needed) {
+        edge_flags(padded(k_.padded_rows, mid), padded(k_.padded_rows, down), padded(k_.jump_rows, jumps_above),
+                   padded(k_.jump_rows, jumps_below));
+        build_integral_row(built, padded(k_.padded_rows, mid));
+        const int t = jumps_above;
+        jumps_above = jumps_below;
+        jumps_below = t;
+        const int recycled = mid;
+        mid = down;
+        down = recycled;
+        load_row(padded(k_.padded_rows, down), built + 2);
+        ++built;
+      }
+      output_row(v);
+    }
+  }
+
+ private:
+  [[nodiscard]] double* slot(int integral_row) const {
+    return k_.ring + static_cast<Index>(integral_row % k_.ring_rows) * k_.ring_row_entries * kEntryDoubles;
+  }
+  [[nodiscard]] float* padded(float* rows, int row) const {
+    return rows + static_cast<Index>(row) * k_.padded_row_floats + kRowPadFloats;
+  }
+  [[nodiscard]] __m256 has_depth(__m256 z) const {
+    return _mm256_and_ps(_mm256_cmp_ps(z, _mm256_set1_ps(k_.min_depth_f), _CMP_GE_OQ),
+                         _mm256_cmp_ps(z, _mm256_set1_ps(k_.max_depth_f), _CMP_LE_OQ));
+  }
+  [[nodiscard]] __m256 jumps(__m256 a, __m256 b, __m256 a_valid, __m256 b_valid) const {
+    const __m256 diff = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), _mm256_sub_ps(a, b));
+    const __m256 m = _mm256_min_ps(a, b);
+    const __m256 limit = _mm256_mul_ps(_mm256_set1_ps(k_.jump_per_m2), _mm256_mul_ps(m, m));
+    return _mm256_and_ps(_mm256_and_ps(a_valid, b_valid), _mm256_cmp_ps(diff, limit, _CMP_GT_OQ));
+  }
+
+  // Copies image row r into a padded buffer; rows outside the image are NaN
+  // (no depth). The pads themselves are NaN from construction and never written.
+  void load_row(float* dst, int r) const {
+    const int w = k_.width_px;
+    if (r < 0 || r >= k_.height_px) {
+      const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
+      int u = 0;
+      for (; u + 8 <= w; u += 8) _mm256_storeu_ps(dst + u, nan);
+      for (; u < w; ++u) dst[u] = _mm256_cvtss_f32(nan);
+      return;
+    }
+    const float* src = f_.depth_m + static_cast<Index>(r) * w;
+    int u = 0;
+    for (; u + 8 <= w; u += 8) _mm256_storeu_ps(dst + u, _mm256_loadu_ps(src + u));
+    for (; u < w; ++u) dst[u] = src[u];
+  }
+
+  // Edge flags of row `mid`: each jump to the right and down neighbour is
+  // computed once and shared by the two pixels it separates. Writes the
+  // down-jumps of this row into `below` (the next row's `above`).
+  void edge_flags(const float* mid, const float* down, const float* above, float* below) const {
+    const __m256 one = _mm256_set1_ps(1.0f);
+    float* right = k_.jump_rows + kRowPadFloats;  // row 0 of jump_rows: right-neighbour jumps
+    for (int u = 0; u < k_.width_px; u += 8) {
+      const __m256 c = _mm256_loadu_ps(mid + u);
+      const __m256 r = _mm256_loadu_ps(mid + u + 1);
+      const __m256 b = _mm256_loadu_ps(down + u);
+      const __m256 vc = has_depth(c);
+      _mm256_storeu_ps(right + u, _mm256_and_ps(jumps(c, r, vc, has_depth(r)), one));
+      _mm256_storeu_ps(below + u, _mm256_and_ps(jumps(c, b, vc, has_depth(b)), one));
+    }
+    for (int u = 0; u < k_.width_px; u += 8) {
+      const __m256 edge = _mm256_or_ps(_mm256_or_ps(_mm256_loadu_ps(right + u), _mm256_loadu_ps(right + u - 1)),
+                                       _mm256_or_ps(_mm256_loadu_ps(above + u), _mm256_loadu_ps(below + u)));
+      _mm256_storeu_ps(k_.edge_row + u, edge);
+    }
+  }
+
+  // Image row r -> integral row r + 1. Lanes past the last column read NaN
+  // pads, contribute nothing and land in the slot's spare entries.
+  void build_integral_row(int r, const float* depth_row) const {
+    const double* prev = slot(r);
+    double* out = slot(r + 1);
+    const __m128 min_depth = _mm_set1_ps(k_.min_depth_f);
+    const __m128 max_depth = _mm_set1_ps(k_.max_depth_f);
+    const __m256d row_yq = _mm256_set1_pd(k_.row_yq[r]);
+    const __m256d inv_quantum = _mm256_set1_pd(8192.0);
+    const __m256d one = _mm256_set1_pd(1.0);
+    __m256d acc0 = _mm256_setzero_pd();
+    __m256d acc1 = _mm256_setzero_pd();
+    __m256d acc2 = _mm256_setzero_pd();
+    for (int u = 0; u < k_.width_px; u += 4) {
+      const __m128 zf = _mm_loadu_ps(depth_row + u);
+      const __m128 valid_f = _mm_and_ps(_mm_cmp_ps(zf, min_depth, _CMP_GE_OQ), _mm_cmp_ps(zf, max_depth, _CMP_LE_OQ));
+      const __m256d valid = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_castps_si128(valid_f)));
+      const __m256d zd = _mm256_cvtps_pd(zf);
+      __m256d x = _mm256_and_pd(round_half_even(_mm256_mul_pd(_mm256_loadu_pd(k_.col_xq + u), zd)), valid);
+      __m256d y = _mm256_and_pd(round_half_even(_mm256_mul_pd(row_yq, zd)), valid);
+      __m256d z = _mm256_and_pd(round_half_even(_mm256_mul_pd(zd, inv_quantum)), valid);
+      __m256d n = _mm256_and_pd(one, valid);
+      __m256d xx = _mm256_mul_pd(x, x);
+      __m256d xy = _mm256_mul_pd(x, y);
+      __m256d xz = _mm256_mul_pd(x, z);
+      __m256d yy = _mm256_mul_pd(y, y);
+      __m256d yz = _mm256_mul_pd(y, z);
+      __m256d zz = _mm256_mul_pd(z, z);
+      __m256d edges = _mm256_cvtps_pd(_mm_loadu_ps(k_.edge_row + u));
+      __m256d spare = _mm256_setzero_pd();
+      transpose4(x, y, z, n);
+      transpose4(xx, xy, xz, yy);
+      transpose4(yz, zz, edges, spare);
+      Index at = static_cast<Index>(u + 1) * kEntryDoubles;
+      accumulate(prev, out, at, x, xx, yz, acc0, acc1, acc2);
+      accumulate(prev, out, at + kEntryDoubles, y, xy, zz, acc0, acc1, acc2);
+      accumulate(prev, out, at + 2 * kEntryDoubles, z, xz, edges, acc0, acc1, acc2);
+      accumulate(prev, out, at + 3 * kEntryDoubles, n, yy, spare, acc0, acc1, acc2);
+    }
+  }
+
+  // One pixel's entry into the running row prefix, plus the integral row above.
+  TRAVD_INLINE static void accumulate(const double* prev, double* out, Index at, __m256d e0, __m256d e1, __m256d e2,
+                                      __m256d& acc0, __m256d& acc1, __m256d& acc2) {
+    acc0 = _mm256_add_pd(acc0, e0);
+    acc1 = _mm256_add_pd(acc1, e1);
+    acc2 = _mm256_add_pd(acc2, e2);
+    _mm256_store_pd(out + at, _mm256_add_pd(_mm256_load_pd(prev + at), acc0));
+    _mm256_store_pd(out + at + 4, _mm256_add_pd(_mm256_load_pd(prev + at + 4), acc1));
+    _mm256_store_pd(out + at + 8, _mm256_add_pd(_mm256_load_pd(prev + at + 8), acc2));
+  }
+
+  // Per output row: integral rows and row counts for every half window.
+  struct RowWindows {
+    const double* top[kMaxHalfWindowPx + 1];
+    const double* bottom[kMaxHalfWindowPx + 1];
+    int rows[kMaxHalfWindowPx + 1];
+  };
+
+  // Validity and float covariance of 4 pixels starting at column u4.
+  struct Quad {
+    __m128 cov[6];  // xx xy xz yy yz zz
+    __m128 ok;      // 1 where the window passes every test, else 0
+    __m128 px;
+    __m128 py;
+  };
+
+  TRAVD_INLINE Quad covariance4(const RowWindows& wins, int v, int u4, __m128 z4) const {
+    const int w = k_.width_px;
+    const __m256d one = _mm256_set1_pd(1.0);
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d zd = _mm256_cvtps_pd(z4);
+    Quad quad;
+    quad.px = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_loadu_pd(k_.col_x + u4), zd));
+    quad.py = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_set1_pd(k_.row_y[v]), zd));
+
+    // Half windows; a pixel without depth gets some in-range value and is
+    // masked out at the end (max_pd returns its second operand for NaN).
+    __m256d q = _mm256_div_pd(_mm256_set1_pd(k_.half_window_numerator), zd);
+    q = _mm256_min_pd(_mm256_max_pd(q, _mm256_set1_pd(k_.min_half_window_px)), _mm256_set1_pd(k_.max_half_window_px));
+    alignas(16) int halves[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(halves), _mm256_cvttpd_epi32(_mm256_add_pd(q, _mm256_set1_pd(0.5))));
+
+    alignas(16) int areas[4];
+    Index c0[4];
+    Index c1[4];
+    for (int j = 0; j < 4; ++j) {
+      const int half = halves[j];
+      const int first = max_int(u4 + j - half, 0);
+      const int last = min_int(u4 + j + half + 1, w);
+      areas[j] = (last - first) * wins.rows[half];
+      c0[j] = first;
+      c1[j] = last;
+    }
+    __m256d px, py, pz, n, sxx, sxy, sxz, syy, syz, szz, edges, spare;
+    window_sum(wins.top[halves[0]], wins.bottom[halves[0]], c0[0], c1[0], px, sxx, syz);
+    window_sum(wins.top[halves[1]], wins.bottom[halves[1]], c0[1], c1[1], py, sxy, szz);
+    window_sum(wins.top[halves[2]], wins.bottom[halves[2]], c0[2], c1[2], pz, sxz, edges);
+    window_sum(wins.top[halves[3]], wins.bottom[halves[3]], c0[3], c1[3], n, syy, spare);
+    transpose4(px, py, pz, n);
+    transpose4(sxx, sxy, sxz, syy);
+    transpose4(syz, szz, edges, spare);
+
+    // Exact integers (see check_config in normals.cpp): both products are
+    // exact, so the fused form gives the scalar kernel's result bit for bit.
+    // The tests below that round use the same operations in the same order.
+    const __m256d cxx = _mm256_fmsub_pd(n, sxx, _mm256_mul_pd(px, px));
+    const __m256d cxy = _mm256_fmsub_pd(n, sxy, _mm256_mul_pd(px, py));
+    const __m256d cxz = _mm256_fmsub_pd(n, sxz, _mm256_mul_pd(px, pz));
+    const __m256d cyy = _mm256_fmsub_pd(n, syy, _mm256_mul_pd(py, py));
+    const __m256d cyz = _mm256_fmsub_pd(n, syz, _mm256_mul_pd(py, pz));
+    const __m256d czz = _mm256_fmsub_pd(n, szz, _mm256_mul_pd(pz, pz));
+    const __m256d tr = _mm256_add_pd(_mm256_add_pd(cxx, cyy), czz);
+    const __m256d m2 = _mm256_add_pd(_mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(cxx, cyy), _mm256_mul_pd(cxy, cxy)),
+                                                   _mm256_sub_pd(_mm256_mul_pd(cxx, czz), _mm256_mul_pd(cxz, cxz))),
+                                     _mm256_sub_pd(_mm256_mul_pd(cyy, czz), _mm256_mul_pd(cyz, cyz)));
+    const __m256d area = _mm256_cvtepi32_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(areas)));
+    const __m256d enough = _mm256_cmp_pd(n, _mm256_mul_pd(_mm256_set1_pd(k_.min_valid_fraction), area), _CMP_GE_OQ);
+    const __m256d no_edge = _mm256_cmp_pd(edges, zero, _CMP_EQ_OQ);
+    const __m256d spread = _mm256_and_pd(
+        _mm256_cmp_pd(tr, zero, _CMP_GT_OQ),
+        _mm256_cmp_pd(m2, _mm256_mul_pd(_mm256_set1_pd(kMinSpreadRatio), _mm256_mul_pd(tr, tr)), _CMP_GE_OQ));
+    quad.ok = _mm256_cvtpd_ps(_mm256_and_pd(_mm256_and_pd(_mm256_and_pd(enough, no_edge), spread), one));
+    // Exact in double; float keeps 24 bits of each, plenty for the eigen step.
+    quad.cov[0] = _mm256_cvtpd_ps(cxx);
+    quad.cov[1] = _mm256_cvtpd_ps(cxy);
+    quad.cov[2] = _mm256_cvtpd_ps(cxz);
+    quad.cov[3] = _mm256_cvtpd_ps(cyy);
+    quad.cov[4] = _mm256_cvtpd_ps(cyz);
+    quad.cov[5] = _mm256_cvtpd_ps(czz);
+    return quad;
+  }
+
+  void output_row(int v) const {
+    const int w = k_.width_px;
+    RowWindows wins;
+    for (int half = 0; half <= k_.max_half_window_px; ++half) {
+      const int r0 = max_int(v - half, 0);
+      const int r1 = min_int(v + half + 1, k_.height_px);
+      wins.top[half] = slot(r0);
+      wins.bottom[half] = slot(r1);
+      wins.rows[half] = r1 - r0;
+    }
+    const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
+    const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
+    const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
+
+    // The last group overlaps the previous one when w % 8 != 0; recomputing a
+    // pixel writes the same values, so that is harmless.
+    for (int g = 0; g < w; g += 8) {
+      const int u = g + 8 <= w ? g : w - 8;
+      const __m256 z8 = _mm256_loadu_ps(depth_row + u);
+      const __m256 valid8 = has_depth(z8);
+      const Index out = 3 * (static_cast<Index>(v) * w + u);
+      if (_mm256_movemask_ps(valid8) == 0) {  // no depth at all: skip the window work
+        store_xyz8(f_.normals + out, nan, nan, nan);
+        store_xyz8(f_.points_m + out, nan, nan, nan);
+        continue;
+      }
+      const Quad lo = covariance4(wins, v, u, _mm256_castps256_ps128(z8));
+      const Quad hi = covariance4(wins, v, u + 4, _mm256_extractf128_ps(z8, 1));
+
+      const Sym3 cov{_mm256_set_m128(hi.cov[0], lo.cov[0]), _mm256_set_m128(hi.cov[1], lo.cov[1]),
+                     _mm256_set_m128(hi.cov[2], lo.cov[2]), _mm256_set_m128(hi.cov[3], lo.cov[3]),
+                     _mm256_set_m128(hi.cov[4], lo.cov[4]), _mm256_set_m128(hi.cov[5], lo.cov[5])};
+      const __m256 ok8 =
+          _mm256_and_ps(valid8, _mm256_cmp_ps(_mm256_set_m128(hi.ok, lo.ok), _mm256_set1_ps(0.5f), _CMP_GT_OQ));
+      __m256 nx;
+      __m256 ny;
+      __m256 nz;
+      smallest_eigenvector(cov, nx, ny, nz);
+
+      // Towards the camera: n . p < 0.
+      const __m256 ox = _mm256_mul_ps(_mm256_loadu_ps(k_.col_xf + u), z8);
+      const __m256 oy = _mm256_mul_ps(row_yf, z8);
+      const __m256 dot = _mm256_fmadd_ps(nx, ox, _mm256_fmadd_ps(ny, oy, _mm256_mul_ps(nz, z8)));
+      const __m256 flip = _mm256_and_ps(_mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
+      nx = _mm256_blendv_ps(nan, _mm256_xor_ps(nx, flip), ok8);
+      ny = _mm256_blendv_ps(nan, _mm256_xor_ps(ny, flip), ok8);
+      nz = _mm256_blendv_ps(nan, _mm256_xor_ps(nz, flip), ok8);
+      store_xyz8(f_.normals + out, nx, ny, nz);
+      store_xyz8(f_.points_m + out, _mm256_blendv_ps(nan, _mm256_set_m128(hi.px, lo.px), valid8),
+                 _mm256_blendv_ps(nan, _mm256_set_m128(hi.py, lo.py), valid8), _mm256_blendv_ps(nan, z8, valid8));
+    }
+  }
+
+  const KernelView& k_;
+  const KernelFrame& f_;
+};
+
+}  // namespace
+
+void compute_normals_avx2(const KernelView& view, const KernelFrame& frame) { Avx2Kernel(view, frame).run(); }
+
+}  // namespace travd::normals_detail

@@ -196,3 +196,76 @@ TEST_CASE("cells below min_points_per_cell are ignored", "[label]") {
   config.min_points_per_cell = 2;
   CHECK(run(cloud, config).count_non_traversable() == 0);
 }
+
+TEST_CASE("a drop edge makes the columns within step_radius_m of its hidden lower level steps", "[label][drop]") {
+  // Only a 15 cm platform is seen; the floor beyond its edge at x = 1 m lies in
+  // the edge's shadow. The drop edge says the floor (z = 0) starts in column 25.
+  Cloud cloud;
+  travd::test::add_plane(cloud, 0.0, 1.0, -0.2, 0.2, 0.15);
+  const travd::DropEdge drop{25, 0, 0.15f, 0.0f};
+  SparseGrid grid(travd::GridConfig{0.04});
+  grid.build_map_frame(cloud.points, cloud.normals);
+  FrameLabels labels;
+  Labeller(LabelConfig{}, 0.04).label(grid, Eigen::Vector3d(0, 0, 1), labels, std::span(&drop, 1));
+  auto at = [&](int ix) { return labels.columns[static_cast<std::size_t>(grid.find_column(ix, 0))]; };
+  CHECK(at(24).label == Traversability::kNonTraversable);
+  CHECK((at(24).reasons & travd::kReasonDrop) != 0);
+  CHECK(at(23).label == Traversability::kNonTraversable);
+  CHECK(at(22).label == Traversability::kTraversable);  // 12 cm from column 25
+
+  LabelConfig paper;
+  paper.detect_drops = false;
+  Labeller(paper, 0.04).label(grid, Eigen::Vector3d(0, 0, 1), labels, std::span(&drop, 1));
+  CHECK(at(24).label == Traversability::kTraversable);
+}
+
+TEST_CASE("find_drop_edges finds a depth jump whose far side is lower", "[label][drop]") {
+  // A level camera 0.5 m up; pixel 0 sees a platform top 1 m ahead at 0.15 m,
+  // pixel 1 the floor 1.5 m ahead: a 15 cm drop seen across its shadow.
+  travd::NormalImage image;
+  image.resize(2, 1);
+  image.points_m[0] = Eigen::Vector3f(0.0f, 0.35f, 1.0f);
+  image.points_m[1] = Eigen::Vector3f(0.0f, 0.5f, 1.5f);
+  travd::CameraToMap camera_to_map = travd::CameraToMap::Identity();
+  Eigen::Matrix3d r;
+  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  camera_to_map.linear() = r;
+  camera_to_map.translation() = Eigen::Vector3d(0, 0, 0.5);
+  std::vector<travd::DropEdge> drops;
+  travd::find_drop_edges(image, camera_to_map, 0.04, 0.10, 0.03, drops);
+  REQUIRE(drops.size() == 1);
+  CHECK(drops[0].ix == 25);  // half a cell beyond x = 1.0 towards the drop
+  CHECK(drops[0].iy == 0);
+  CHECK(drops[0].near_z_m == Approx(0.15f).margin(1e-5));
+  CHECK(drops[0].low_z_m == Approx(0.0f).margin(1e-5));
+  // 9 cm lower is a step the robot can take: no drop.
+  image.points_m[0] = Eigen::Vector3f(0.0f, 0.41f, 1.0f);
+  travd::find_drop_edges(image, camera_to_map, 0.04, 0.10, 0.03, drops);
+  CHECK(drops.empty());
+}
+
+TEST_CASE("no traversable verdict next to a column cut by the image border", "[label][truncated]") {
+  travd::NormalImage image;
+  image.resize(3, 3);
+  for (int v = 0; v < 3; ++v)
+    for (int u = 0; u < 3; ++u) image.points_m[static_cast<std::size_t>(v * 3 + u)] = Eigen::Vector3f(0.3f * float(u), 0.3f * float(v), 0.0f);
+  std::vector<travd::TruncatedColumn> truncated;
+  travd::find_truncated_columns(image, travd::CameraToMap::Identity(), 0.04, truncated);
+  CHECK(truncated.size() == 8);  // every pixel but the centre
+  for (const auto& t : truncated) CHECK_FALSE((t.ix == 7 && t.iy == 7));
+
+  Cloud cloud;
+  travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.0);
+  travd::test::add_plane(cloud, 0.0, 0.04, 0.8, 1.0, 0.3);  // a post at ix 0, iy 20..24
+  SparseGrid grid(travd::GridConfig{0.04});
+  grid.build_map_frame(cloud.points, cloud.normals);
+  const travd::TruncatedColumn cut{10, 10};
+  FrameLabels labels;
+  Labeller(LabelConfig{}, 0.04).label(grid, Eigen::Vector3d(0, 0, 1), labels, {}, std::span(&cut, 1));
+  auto at = [&](int ix, int iy) { return labels.columns[static_cast<std::size_t>(grid.find_column(ix, iy))]; };
+  CHECK_FALSE(at(10, 12).conclusive);   // 8 cm away
+  CHECK(at(10, 12).label == Traversability::kTraversable);
+  CHECK(at(10, 13).conclusive);         // 12 cm away
+  CHECK(at(1, 21).label == Traversability::kNonTraversable);  // a step is evidence anyway
+  CHECK(at(1, 21).conclusive);
+}

@@ -11,7 +11,10 @@
 // Sensor error model (travd::sim::KinectModel), applied per pixel to the
 // noise-free optical depth z (along the optical axis, not along the ray):
 //   1. dropout at grazing incidence: probability 0 below dropout_start_deg,
-//      rising linearly to 1 at 90 deg between ray and surface normal;
+//      rising as the square of (angle - start) / (90 deg - start) to 1 at
+//      90 deg between ray and surface normal (quadratic rather than linear so
+//      the floor 2-4 m ahead, seen at 75-82 deg from a 0.55 m camera, keeps
+//      most of its pixels as it does on a real Kinect);
 //   2. additive Gaussian noise, sigma = noise_coefficient_per_m * z^2;
 //   3. quantisation: the nearest raw disparity of the noisy z, back to metres;
 //   4. range gate: a result outside [min_range_m, max_range_m] is invalid (0).
@@ -85,7 +88,8 @@ class KinectModel {
   [[nodiscard]] double dropout_probability(double incidence_deg) const {
     if (incidence_deg <= config_.dropout_start_deg) return 0.0;
     if (incidence_deg >= 90.0) return 1.0;
-    return (incidence_deg - config_.dropout_start_deg) / (90.0 - config_.dropout_start_deg);
+    const double t = (incidence_deg - config_.dropout_start_deg) / (90.0 - config_.dropout_start_deg);
+    return t * t;
   }
 
   // Noise only (step 2), for tests and for callers that quantise elsewhere.

@@ -26,11 +26,19 @@ class SimRandom {
   // Uniform in [0, 1), 53 random bits.
   double uniform01() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
 
-  // Standard normal (Box-Muller, one value per call).
+  // Standard normal (Box-Muller: each pair of uniforms gives two values).
   double gaussian() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
     const double u1 = 1.0 - uniform01();  // (0, 1]
     const double u2 = uniform01();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    const double angle = 2.0 * std::numbers::pi * u2;
+    spare_ = r * std::sin(angle);
+    has_spare_ = true;
+    return r * std::cos(angle);
   }
 
  private:
@@ -42,6 +50,8 @@ class SimRandom {
     return x ^ (x >> 31);
   }
   std::mt19937_64 engine_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
 };
 
 }  // namespace travd::sim

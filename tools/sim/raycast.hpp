@@ -38,7 +38,7 @@ struct RayHit {
 // default RayHit (infinite distance) or with a maximum range in distance_m.
 bool intersect_floor(const Ray& ray, RayHit& hit);
 bool intersect_solid(const Ray& ray, const ConvexSolid& solid, int surface, RayHit& hit);
-bool intersect_box(const Ray& ray, const Box& box, RayHit& hit);
+bool intersect_box(const Ray& ray, const Box& box, RayHit& hit);  // slab test, as used for scenes
 bool intersect_ramp(const Ray& ray, const Ramp& ramp, RayHit& hit);
 
 class SceneRaycaster {
@@ -49,7 +49,9 @@ class SceneRaycaster {
   // Limits the following casts to solids that may be hit within max_distance_m
   // of origin_m by rays pointing into the half-space in front of it (forward·d > 0).
   // A solid left out could only be hit farther than max_distance_m, so nearest()
-  // stays exact for every hit it reports.
+  // stays exact for every hit it reports. The candidates are sorted by the
+  // distance of their bounding box from origin_m, so that a cast from origin_m
+  // stops at the first box farther than its nearest hit so far.
   void prepare_view(const Eigen::Vector3d& origin_m, const Eigen::Vector3d& forward, double max_distance_m);
 
   // Nearest hit closer than max_distance_m, or a hit with surface == kNoSurface.
@@ -60,8 +62,13 @@ class SceneRaycaster {
   [[nodiscard]] std::size_t candidate_count() const { return candidates_.size(); }
 
  private:
+  struct Candidate {
+    double bounds_distance_m;  // from the view origin to the solid's bounding box
+    int solid;
+  };
   std::vector<ConvexSolid> solids_;
-  std::vector<int> candidates_;
+  std::vector<Candidate> candidates_;
+  Eigen::Vector3d view_origin_m_ = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 }  // namespace travd::sim

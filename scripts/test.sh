@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The whole test suite: a warnings-as-errors build with every test (unit,
+# end-to-end accuracy on simulated scenes, benchmark smoke runs), then the
+# unit and replay tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+
+scripts/install-deps.sh
+
+echo "== build (RelWithDebInfo, -Werror)"
+cmake -S . -B build/ci -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAVD_WERROR=ON >/dev/null
+cmake --build build/ci -j"$jobs"
+echo "== tests"
+ctest --test-dir build/ci --output-on-failure -j"$jobs"
+
+echo "== build (ASan + UBSan)"
+cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=Debug -DTRAVD_SANITIZE=address,undefined -DTRAVD_WERROR=ON \
+  -DTRAVD_BUILD_BENCH=OFF >/dev/null
+cmake --build build/asan -j"$jobs"
+echo "== tests under ASan + UBSan"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build/asan --output-on-failure -j"$jobs" -L "unit|replay"

@@ -1,0 +1,43 @@
+// The travd command-line subcommands. Each returns the process exit status:
+// 0 success, 1 a threshold or check failed, 2 bad input or usage (the error
+// names the file and line, key or frame), 3 completed but some frames were bad.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace travd::app {
+
+struct ReplayOptions {
+  std::string sequence_dir;
+  std::string out_dir;
+  std::string config_path;  // empty: built-in defaults
+  bool frame_labels = false;
+  bool quiet = false;
+  std::size_t max_frames = 0;  // 0: all
+};
+int run_replay(const ReplayOptions& options);
+
+struct LabelOptions {
+  std::string depth_png;
+  std::string out_png;
+  std::string gravity;       // "gx,gy,gz", camera optical frame, pointing down
+  std::string intrinsics;    // "fx,fy,cx,cy" or empty
+  std::optional<double> depth_units_per_m;
+  std::string config_path;
+};
+int run_label(const LabelOptions& options);
+
+struct ScoreOptions {
+  std::string estimate_yaml;
+  std::string truth_yaml;
+  std::optional<double> max_wrong_pct;
+  std::optional<double> max_false_traversable_pct;
+};
+int run_score(const ScoreOptions& options);
+
+// Parses "a,b,c" into exactly n finite numbers; throws InputError naming what.
+std::vector<double> parse_number_list(const std::string& text, std::size_t n, const std::string& what);
+
+}  // namespace travd::app

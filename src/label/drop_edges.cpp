@@ -1,0 +1,90 @@
+#include "label/drop_edges.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace travd {
+
+void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
+                     double jump_m_at_1m, std::vector<DropEdge>& out) {
+  out.clear();
+  const int w = image.width_px, h = image.height_px;
+  const Eigen::Matrix3f r = camera_to_map.rotation().cast<float>();
+  const Eigen::Vector3f t = camera_to_map.translation().cast<float>();
+  const auto jump = static_cast<float>(jump_m_at_1m);
+  const auto max_step = static_cast<float>(max_step_m);
+  const auto inv_cell = static_cast<float>(1.0 / cell_m);
+  const auto half_cell = static_cast<float>(0.5 * cell_m);
+
+  auto test_pair = [&](std::size_t near_i, std::size_t far_i) {
+    const Eigen::Vector3f& pn = image.points_m[near_i];
+    const Eigen::Vector3f& pf = image.points_m[far_i];
+    if (!(pf.z() - pn.z() > jump * pn.z() * pn.z())) return;  // NaN compares false: invalid pixels drop out
+    const Eigen::Vector3f near_map = r * pn + t;
+    const Eigen::Vector3f far_map = r * pf + t;
+    if (!(near_map.z() - far_map.z() > max_step)) return;
+    Eigen::Vector2f towards = (far_map - near_map).head<2>();
+    const float len = towards.norm();
+    if (len < 1e-6f) return;
+    const Eigen::Vector2f beyond = near_map.head<2>() + towards * (half_cell / len);
+    DropEdge e;
+    e.ix = static_cast<std::int32_t>(std::floor(beyond.x() * inv_cell));
+    e.iy = static_cast<std::int32_t>(std::floor(beyond.y() * inv_cell));
+    e.near_z_m = near_map.z();
+    e.low_z_m = far_map.z();
+    out.push_back(e);
+  };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
+      if (u + 1 < w) {
+        test_pair(i, i + 1);
+        test_pair(i + 1, i);
+      }
+      if (v + 1 < h) {
+        const std::size_t below = i + static_cast<std::size_t>(w);
+        test_pair(i, below);
+        test_pair(below, i);
+      }
+    }
+  }
+  // One edge per column, keeping the lowest far side (the worst case).
+  std::sort(out.begin(), out.end(), [](const DropEdge& a, const DropEdge& b) {
+    return a.ix != b.ix ? a.ix < b.ix : a.iy != b.iy ? a.iy < b.iy : a.low_z_m < b.low_z_m;
+  });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const DropEdge& a, const DropEdge& b) { return a.ix == b.ix && a.iy == b.iy; }),
+            out.end());
+}
+
+void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m,
+                            std::vector<TruncatedColumn>& out) {
+  out.clear();
+  const int w = image.width_px, h = image.height_px;
+  const Eigen::Matrix3f r = camera_to_map.rotation().cast<float>();
+  const Eigen::Vector3f t = camera_to_map.translation().cast<float>();
+  const auto inv_cell = static_cast<float>(1.0 / cell_m);
+  auto add = [&](int u, int v) {
+    const Eigen::Vector3f& p_cam =
+        image.points_m[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)];
+    if (!p_cam.allFinite()) return;
+    const Eigen::Vector3f p = r * p_cam + t;
+    out.push_back(TruncatedColumn{static_cast<std::int32_t>(std::floor(p.x() * inv_cell)),
+                                  static_cast<std::int32_t>(std::floor(p.y() * inv_cell))});
+  };
+  for (int u = 0; u < w; ++u) {
+    add(u, 0);
+    add(u, h - 1);
+  }
+  for (int v = 1; v + 1 < h; ++v) {
+    add(0, v);
+    add(w - 1, v);
+  }
+  std::sort(out.begin(), out.end(),
+            [](const TruncatedColumn& a, const TruncatedColumn& b) { return a.ix != b.ix ? a.ix < b.ix : a.iy < b.iy; });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const TruncatedColumn& a, const TruncatedColumn& b) { return a.ix == b.ix && a.iy == b.iy; }),
+            out.end());
+}
+
+}  // namespace travd

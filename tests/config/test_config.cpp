@@ -1,0 +1,230 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "config/config.hpp"
+#include "io/test_files.hpp"
+
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+using travd::TravdConfig;
+using travd::test::input_error_message;
+
+namespace {
+
+const std::string kSource = "test.toml";
+
+std::string error_for(const std::string& text) {
+  return input_error_message([&] { travd::parse_config(text, kSource); });
+}
+
+// "test.toml:LINE: key 'KEY': " opens the message.
+std::string prefix(int line, const std::string& key) {
+  return kSource + ":" + std::to_string(line) + ": key '" + key + "': ";
+}
+
+void check_defaults(const TravdConfig& c) {
+  const TravdConfig d;
+  CHECK(c.normals.window_m == d.normals.window_m);
+  CHECK(c.normals.min_half_window_px == d.normals.min_half_window_px);
+  CHECK(c.normals.max_half_window_px == d.normals.max_half_window_px);
+  CHECK(c.normals.min_valid_fraction == d.normals.min_valid_fraction);
+  CHECK(c.normals.discontinuity_jump_m_at_1m == d.normals.discontinuity_jump_m_at_1m);
+  CHECK(c.normals.min_depth_m == d.normals.min_depth_m);
+  CHECK(c.normals.max_depth_m == d.normals.max_depth_m);
+  CHECK(c.grid.cell_m == d.grid.cell_m);
+  CHECK(c.label.robot_height_m == d.label.robot_height_m);
+  CHECK(c.label.max_step_m == d.label.max_step_m);
+  CHECK(c.label.step_radius_m == d.label.step_radius_m);
+  CHECK(c.label.max_slope_deg == d.label.max_slope_deg);
+  CHECK(c.label.slope_filter_arm_cells == d.label.slope_filter_arm_cells);
+  CHECK(c.label.min_points_per_cell == d.label.min_points_per_cell);
+  CHECK(c.fuse.min_probability == d.fuse.min_probability);
+  CHECK(c.fuse.max_probability == d.fuse.max_probability);
+  CHECK(c.fuse.unknown_band == d.fuse.unknown_band);
+  CHECK(c.fuse.min_range_m == d.fuse.min_range_m);
+  CHECK(c.replay.max_gravity_disagreement_deg == d.replay.max_gravity_disagreement_deg);
+  CHECK(c.replay.max_time_difference_s == d.replay.max_time_difference_s);
+}
+
+}  // namespace
+
+TEST_CASE("an empty config gives the struct defaults", "[config]") {
+  check_defaults(travd::parse_config("", kSource));
+  check_defaults(travd::parse_config("# nothing\n[label]\n", kSource));
+}
+
+TEST_CASE("values given override defaults, the rest stay", "[config]") {
+  const TravdConfig c = travd::parse_config(
+      "[grid]\n"
+      "cell_m = 0.05\n"
+      "[label]\n"
+      "max_step_m = 0.08\n"
+      "robot_height_m = 1   # an integer is fine for a float key\n"
+      "slope_filter_arm_cells = 2\n"
+      "[fuse]\n"
+      "max_probability = 0.9\n"
+      "[replay]\n"
+      "max_time_difference_s = 0.02\n",
+      kSource);
+  CHECK(c.grid.cell_m == 0.05);
+  CHECK(c.label.max_step_m == 0.08);
+  CHECK(c.label.robot_height_m == 1.0);
+  CHECK(c.label.slope_filter_arm_cells == 2);
+  CHECK(c.fuse.max_probability == 0.9);
+  CHECK(c.replay.max_time_difference_s == 0.02);
+  CHECK(c.label.max_slope_deg == TravdConfig{}.label.max_slope_deg);
+  CHECK(c.normals.window_m == TravdConfig{}.normals.window_m);
+}
+
+TEST_CASE("dotted keys and inline tables are the same tables", "[config]") {
+  const TravdConfig c = travd::parse_config("label.max_step_m = 0.05\nfuse = { unknown_band = 0.2 }\n", kSource);
+  CHECK(c.label.max_step_m == 0.05);
+  CHECK(c.fuse.unknown_band == 0.2);
+}
+
+TEST_CASE("unknown tables and keys are refused", "[config]") {
+  CHECK_THAT(error_for("[label]\nmax_step_m = 0.1\n\n[labels]\nx = 1\n"),
+             StartsWith(kSource + ":4: ") && Contains("unknown table '[labels]'"));
+  CHECK_THAT(error_for("[label]\nmax_step_m = 0.1\nmax_stpe_m = 0.1\n"),
+             StartsWith(prefix(3, "label.max_stpe_m")) && Contains("unknown key") && Contains("max_step_m"));
+  CHECK_THAT(error_for("cell_m = 0.04\n"), StartsWith(prefix(1, "cell_m")) && Contains("not inside a table"));
+  CHECK_THAT(error_for("[grid.sub]\nx = 1\n"), StartsWith(prefix(1, "grid.sub")) && Contains("unknown key"));
+  CHECK_THAT(error_for("[[grid]]\ncell_m = 0.04\n"), StartsWith(prefix(1, "grid")) && Contains("expected a table"));
+  // The first error in the file is the one reported, whatever the key order.
+  CHECK_THAT(error_for("[label]\nzzz = 1\naaa = 2\n"), StartsWith(prefix(2, "label.zzz")));
+}
+
+TEST_CASE("wrong value types are refused", "[config]") {
+  CHECK_THAT(error_for("[label]\nslope_filter_arm_cells = 1.0\n"),
+             StartsWith(prefix(2, "label.slope_filter_arm_cells")) && Contains("expected an integer, got a float"));
+  CHECK_THAT(error_for("[label]\n\nmax_step_m = \"0.1\"\n"),
+             StartsWith(prefix(3, "label.max_step_m")) && Contains("expected a number, got a string"));
+  CHECK_THAT(error_for("[grid]\ncell_m = true\n"), StartsWith(prefix(2, "grid.cell_m")) && Contains("a boolean"));
+  CHECK_THAT(error_for("[grid]\ncell_m = [0.04]\n"), StartsWith(prefix(2, "grid.cell_m")) && Contains("an array"));
+  CHECK_THAT(error_for("[normals]\nmax_half_window_px = \"12\"\n"),
+             StartsWith(prefix(2, "normals.max_half_window_px")) && Contains("got a string"));
+}
+
+TEST_CASE("out-of-range values are refused with the range", "[config]") {
+  struct Case {
+    std::string table, key, value, range;
+  };
+  const std::vector<Case> cases = {
+      {"grid", "cell_m", "0.6", "[0.005, 0.5]"},
+      {"grid", "cell_m", "0.004", "[0.005, 0.5]"},
+      {"label", "max_slope_deg", "0", "(0.0, 89.0]"},
+      {"label", "max_slope_deg", "90", "(0.0, 89.0]"},
+      {"label", "max_step_m", "-0.1", "(0.0, 1.0]"},
+      {"label", "min_points_per_cell", "0", "[1, 100000]"},
+      {"label", "slope_filter_arm_cells", "-1", "[0, 8]"},
+      {"fuse", "min_probability", "0.5", "(0.0, 0.5)"},
+      {"fuse", "min_probability", "0", "(0.0, 0.5)"},
+      {"fuse", "max_probability", "1.0", "(0.5, 1.0)"},
+      {"fuse", "max_probability", "0.5", "(0.5, 1.0)"},
+      {"fuse", "unknown_band", "0.5", "[0.0, 0.5)"},
+      {"normals", "min_half_window_px", "0", "[1, 16]"},
+      {"normals", "max_half_window_px", "17", "[1, 16]"},
+      {"normals", "max_depth_m", "10.5", "(0.05, 10.0]"},
+      {"normals", "min_valid_fraction", "1.5", "(0.0, 1.0]"},
+      {"normals", "window_m", "nan", "[0.01, 0.5]"},
+      {"normals", "window_m", "inf", "[0.01, 0.5]"},
+      {"replay", "max_time_difference_s", "2", "[0.0, 1.0]"},
+      {"replay", "max_gravity_disagreement_deg", "0", "(0.0, 180.0]"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.table << "." << c.key << " = " << c.value);
+    CHECK_THAT(error_for("# comment\n[" + c.table + "]\n" + c.key + " = " + c.value + "\n"),
+               StartsWith(prefix(3, c.table + "." + c.key)) && Contains("must be in " + c.range));
+  }
+  // Units are named.
+  CHECK_THAT(error_for("[label]\nmax_step_m = 2\n"), Contains("(0.0, 1.0] m, got 2.0"));
+}
+
+TEST_CASE("relations between keys are checked at the key the file sets", "[config]") {
+  CHECK_THAT(error_for("[normals]\nmin_half_window_px = 14\n"),
+             StartsWith(prefix(2, "normals.min_half_window_px")) && Contains("must be <= normals.max_half_window_px (12)"));
+  CHECK_THAT(error_for("[normals]\nmax_half_window_px = 4\nmin_half_window_px = 5\n"),
+             StartsWith(prefix(3, "normals.min_half_window_px")));
+  CHECK_THAT(error_for("[normals]\n\nmax_depth_m = 0.3\n"),
+             StartsWith(prefix(3, "normals.max_depth_m")) && Contains("must be < normals.max_depth_m"));
+  CHECK_THAT(error_for("[normals]\nmin_depth_m = 5\n"), StartsWith(prefix(2, "normals.min_depth_m")));
+  CHECK_THAT(error_for("[label]\nstep_radius_m = 0.7\n"),
+             StartsWith(prefix(2, "label.step_radius_m")) && Contains("16 * grid.cell_m"));
+  CHECK_THAT(error_for("[grid]\ncell_m = 0.005\n"), StartsWith(prefix(2, "grid.cell_m")) && Contains("step_radius_m"));
+  CHECK_THAT(error_for("[fuse]\nunknown_band = 0.48\n"),
+             StartsWith(prefix(2, "fuse.unknown_band")) && Contains("no cell can become non-traversable"));
+  CHECK_THAT(error_for("[fuse]\nmin_probability = 0.45\n"),
+             StartsWith(prefix(2, "fuse.min_probability")) && Contains("no cell can become traversable"));
+  // Relations that hold pass.
+  CHECK(travd::parse_config("[normals]\nmin_half_window_px = 12\n", kSource).normals.min_half_window_px == 12);
+}
+
+TEST_CASE("TOML syntax errors give the line", "[config]") {
+  CHECK_THAT(error_for("[label]\nmax_step_m = 0.1\nrobot_height_m = = 2\n"),
+             StartsWith(kSource + ":3: ") && Contains("TOML syntax error"));
+  CHECK_THAT(error_for("[label\n"), StartsWith(kSource + ":1: ") && Contains("TOML syntax error"));
+  CHECK_THAT(error_for("[label]\nmax_step_m = 0.1\nmax_step_m = 0.2\n"), StartsWith(kSource + ":3: "));
+}
+
+TEST_CASE("to_toml writes every key and reads back to the same values", "[config]") {
+  TravdConfig c;
+  c.normals.window_m = 0.07;
+  c.normals.max_half_window_px = 9;
+  c.grid.cell_m = 0.03;
+  c.label.max_slope_deg = 20.5;
+  c.label.min_points_per_cell = 3;
+  c.fuse.unknown_band = 0.05;
+  c.replay.max_gravity_disagreement_deg = 1.0 / 3.0;  // not short in decimal
+  const std::string text = travd::to_toml(c);
+  for (const std::string& key : travd::config_keys()) {
+    const std::string name = key.substr(key.find('.') + 1);
+    INFO(key);
+    CHECK_THAT(text, Contains("\n" + name + " = "));
+  }
+  const TravdConfig back = travd::parse_config(text, "roundtrip.toml");
+  CHECK(back.normals.window_m == 0.07);
+  CHECK(back.normals.max_half_window_px == 9);
+  CHECK(back.grid.cell_m == 0.03);
+  CHECK(back.label.max_slope_deg == 20.5);
+  CHECK(back.label.min_points_per_cell == 3);
+  CHECK(back.fuse.unknown_band == 0.05);
+  CHECK(back.replay.max_gravity_disagreement_deg == 1.0 / 3.0);
+  CHECK(travd::to_toml(back) == text);
+  // 20 numeric keys plus the two label switches (detect_drops, distrust_truncated_columns).
+  CHECK(travd::config_keys().size() == 22);
+}
+
+TEST_CASE("load_config names a missing file", "[config]") {
+  const std::string missing = "/nonexistent/travd.toml";
+  CHECK_THAT(input_error_message([&] { travd::load_config(missing); }), StartsWith(missing + ": "));
+}
+
+TEST_CASE("load_config reports errors under the file's path", "[config]") {
+  travd::test::TempDir tmp;
+  const std::string path = tmp.write("bad.toml", "[grid]\ncell_m = 9\n");
+  CHECK_THAT(input_error_message([&] { travd::load_config(path); }), StartsWith(path + ":2: key 'grid.cell_m': "));
+}
+
+TEST_CASE("every shipped config file loads", "[config]") {
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(TRAVD_CONFIG_DIR)) {
+    if (entry.path().extension() == ".toml") files.push_back(entry.path().string());
+  }
+  REQUIRE(files.size() >= 2);  // default.toml and demo.toml at least
+  for (const std::string& file : files) {
+    INFO(file);
+    CHECK_NOTHROW(travd::load_config(file));
+  }
+}
+
+TEST_CASE("config/default.toml documents every key at its default", "[config]") {
+  const std::string path = std::string(TRAVD_CONFIG_DIR) + "/default.toml";
+  check_defaults(travd::load_config(path));
+  const std::string text = travd::test::read_file(path);
+  for (const std::string& key : travd::config_keys()) {
+    const std::string name = key.substr(key.find('.') + 1);
+    INFO(key);
+    // Written out (not left to the default), with a comment above it.
+    CHECK_THAT(text, Contains("\n" + name + " = "));
+  }
+}

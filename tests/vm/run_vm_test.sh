@@ -1,0 +1,236 @@
+#!/usr/bin/env bash
+# Runs a CAN test binary inside a real Linux kernel under qemu, because the
+# build hosts' kernels have no AF_CAN.
+#
+# Builds an initramfs from Debian packages only (busybox-static, the can,
+# can-raw, can-dev and vcan modules of linux-image-6.1.0-*-amd64, optionally
+# cansend from can-utils), boots it with qemu-system-x86_64, creates vcan0,
+# runs the test binary and parses PASS/FAIL from the serial console.
+#
+# Exit codes: 0 pass, 1 fail, 77 not run (qemu, kernel or busybox cannot be
+# had; ctest SKIP_RETURN_CODE). A test that cannot run always says so loudly.
+#
+# Usage: run_vm_test.sh --test-binary PATH [--cache-dir DIR] [--work-dir DIR]
+#                       [--timeout-s SECONDS] [--canimu-send PATH]
+# Environment: TRAVD_VM_CACHE (cache dir, overrides --cache-dir),
+#              TRAVD_VM_KERNEL_PKG (e.g. linux-image-6.1.0-58-amd64),
+#              TRAVD_VM_TIMEOUT_S, TRAVD_VM_QEMU (qemu binary to use).
+set -euo pipefail
+
+not_run() {
+  echo "VM test NOT RUN: $*"
+  exit 77
+}
+fail() {
+  echo "VM test FAIL: $*"
+  exit 1
+}
+
+test_binary=""
+cache_dir=""
+work_dir=""
+timeout_s="${TRAVD_VM_TIMEOUT_S:-300}"
+canimu_send=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --test-binary) test_binary="$2"; shift 2 ;;
+    --cache-dir) cache_dir="$2"; shift 2 ;;
+    --work-dir) work_dir="$2"; shift 2 ;;
+    --timeout-s) timeout_s="$2"; shift 2 ;;
+    --canimu-send) canimu_send="$2"; shift 2 ;;
+    *) fail "unknown argument '$1'" ;;
+  esac
+done
+[[ -n "$test_binary" && -x "$test_binary" ]] || fail "test binary '$test_binary' missing (build it first)"
+cache_dir="${TRAVD_VM_CACHE:-${cache_dir:-$(dirname "$test_binary")/vm-cache}}"
+work_dir="${work_dir:-$(dirname "$test_binary")/vm-work}"
+mkdir -p "$cache_dir" "$work_dir"
+cache_dir="$(cd "$cache_dir" && pwd)"
+work_dir="$(cd "$work_dir" && pwd)"
+
+qemu="${TRAVD_VM_QEMU:-$(command -v qemu-system-x86_64 || true)}"
+[[ -n "$qemu" && -x "$qemu" ]] || not_run "qemu-system-x86_64 not installed (Debian package qemu-system-x86)"
+
+is_static() { ! ldd "$1" >/dev/null 2>&1; }
+
+# --- kernel: vmlinuz + the four CAN modules, cached per package --------------
+modules=(net/can/can net/can/can-raw drivers/net/can/dev/can-dev drivers/net/can/vcan)
+
+newest_cached_kernel() {
+  local d
+  d="$(ls -d "$cache_dir"/kernel-linux-image-6.1.0-*-amd64 2>/dev/null | sort -V | tail -n 1 || true)"
+  [[ -n "$d" && -f "$d/.complete" ]] && echo "$d"
+  return 0
+}
+
+fetch_kernel() {  # $1 package name, $2 target dir; returns non-zero on failure
+  local pkg="$1" dir="$2" tmp deb m found
+  tmp="$(mktemp -d "$cache_dir/download.XXXXXX")"
+  if ! (cd "$tmp" && apt-get download "$pkg" >"$tmp/apt.log" 2>&1); then
+    echo "apt-get download $pkg failed: $(tail -n 2 "$tmp/apt.log" | tr '\n' ' ')" >&2
+    rm -rf "$tmp"
+    return 1
+  fi
+  deb="$(ls "$tmp"/*.deb | head -n 1)"
+  mkdir -p "$tmp/x"
+  # Only what the VM needs: keeps the cache small and extraction fast.
+  dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$tmp/x" --wildcards './boot/vmlinuz-*' \
+    './lib/modules/*/kernel/net/can/*' './lib/modules/*/kernel/drivers/net/can/vcan.ko*' \
+    './lib/modules/*/kernel/drivers/net/can/dev/*' 2>/dev/null || true
+  rm -rf "$dir"
+  mkdir -p "$dir/modules"
+  cp "$tmp"/x/boot/vmlinuz-* "$dir/vmlinuz" || { rm -rf "$tmp"; return 1; }
+  for m in "${modules[@]}"; do
+    found="$(ls "$tmp"/x/lib/modules/*/kernel/"$m".ko* 2>/dev/null | head -n 1 || true)"
+    if [[ -z "$found" ]]; then
+      echo "module $m missing from $pkg" >&2
+      rm -rf "$tmp"
+      return 1
+    fi
+    case "$found" in
+      *.ko) cp "$found" "$dir/modules/$(basename "$m").ko" ;;
+      *.ko.xz) xz -dc "$found" >"$dir/modules/$(basename "$m").ko" ;;
+      *.ko.zst) zstd -qdc "$found" >"$dir/modules/$(basename "$m").ko" ;;
+      *.ko.gz) gzip -dc "$found" >"$dir/modules/$(basename "$m").ko" ;;
+      *) echo "unknown module format $found" >&2; rm -rf "$tmp"; return 1 ;;
+    esac
+  done
+  echo "$pkg" >"$dir/package"
+  touch "$dir/.complete"
+  rm -rf "$tmp"
+}
+
+kernel_pkg="${TRAVD_VM_KERNEL_PKG:-}"
+if [[ -z "$kernel_pkg" ]]; then
+  kernel_pkg="$(apt-cache depends linux-image-amd64 2>/dev/null |
+    awk '$1 == "Depends:" && $2 ~ /^linux-image-6\.1\.0-[0-9]+-amd64$/ { print $2; exit }' || true)"
+fi
+kernel_dir=""
+if [[ -n "$kernel_pkg" ]]; then
+  kernel_dir="$cache_dir/kernel-$kernel_pkg"
+  if [[ ! -f "$kernel_dir/.complete" ]]; then
+    echo "fetching $kernel_pkg into $cache_dir"
+    fetch_kernel "$kernel_pkg" "$kernel_dir" || kernel_dir=""
+  fi
+fi
+[[ -n "$kernel_dir" ]] || kernel_dir="$(newest_cached_kernel)"
+[[ -n "$kernel_dir" ]] ||
+  not_run "no linux-image-6.1.0-*-amd64 kernel obtainable (apt-cache depends linux-image-amd64 / apt-get download failed; run apt-get update)"
+echo "kernel: $(cat "$kernel_dir/package") ($kernel_dir)"
+
+# --- busybox (static) ----------------------------------------------------------
+busybox=""
+if [[ -x /bin/busybox ]] && is_static /bin/busybox; then
+  busybox=/bin/busybox
+elif [[ -x "$cache_dir/busybox/busybox" ]]; then
+  busybox="$cache_dir/busybox/busybox"
+else
+  tmp="$(mktemp -d "$cache_dir/download.XXXXXX")"
+  if (cd "$tmp" && apt-get download busybox-static >/dev/null 2>&1); then
+    mkdir -p "$tmp/x" "$cache_dir/busybox"
+    dpkg-deb -x "$tmp"/*.deb "$tmp/x"
+    if [[ -x "$tmp/x/bin/busybox" ]]; then
+      cp "$tmp/x/bin/busybox" "$cache_dir/busybox/busybox"
+      busybox="$cache_dir/busybox/busybox"
+    fi
+  fi
+  rm -rf "$tmp"
+fi
+[[ -n "$busybox" ]] || not_run "no static busybox (Debian package busybox-static)"
+
+# --- initramfs ----------------------------------------------------------------------
+root="$work_dir/root"
+rm -rf "$root"
+mkdir -p "$root"/{bin,proc,sys,dev,tmp,test,lib/modules}
+cp "$busybox" "$root/bin/busybox"
+for applet in sh mount insmod ip poweroff cat cut sleep echo ls; do ln -s busybox "$root/bin/$applet"; done
+cp "$kernel_dir"/modules/*.ko "$root/lib/modules/"
+
+copy_with_libs() {  # $1 host binary, $2 path inside the image
+  # Debug info only slows loading the initramfs under emulation.
+  strip --strip-debug -o "$root$2" "$1" 2>/dev/null || cp "$1" "$root$2"
+  is_static "$1" && return 0
+  local lib
+  for lib in $(ldd "$1" | awk '/=>/ { print $3 } /^\t\// { print $1 }'); do
+    [[ -f "$lib" ]] || continue
+    mkdir -p "$root$(dirname "$lib")"
+    cp -L "$lib" "$root$lib"
+  done
+}
+copy_with_libs "$test_binary" /test/can_test
+cansend_arg=""
+if command -v cansend >/dev/null 2>&1; then
+  copy_with_libs "$(command -v cansend)" /bin/cansend
+  cansend_arg="--cansend /bin/cansend"
+else
+  echo "note: cansend (can-utils) not installed; the cross-process check is skipped"
+fi
+
+sender_arg=""
+if [[ -n "$canimu_send" && -x "$canimu_send" ]]; then
+  copy_with_libs "$canimu_send" /bin/canimu_send
+  sender_arg="--canimu-send /bin/canimu_send"
+fi
+
+cat >"$root/init" <<EOF
+#!/bin/sh
+export PATH=/bin
+mount -t proc proc /proc
+mount -t sysfs sysfs /sys
+mount -t devtmpfs devtmpfs /dev 2>/dev/null
+echo "TRAVD_VM_BOOTED uptime_s=\$(cut -d' ' -f1 /proc/uptime)"
+ok=1
+for m in can can-raw can-dev vcan; do
+  insmod /lib/modules/\$m.ko || { echo "TRAVD_VM_SETUP_FAIL insmod \$m"; ok=0; }
+done
+if [ \$ok = 1 ]; then
+  ip link add dev vcan0 type vcan && ip link set up vcan0 || { echo "TRAVD_VM_SETUP_FAIL vcan0"; ok=0; }
+fi
+if [ \$ok = 1 ]; then
+  /test/can_test --interface vcan0 --ip /bin/ip $cansend_arg $sender_arg
+  echo "TRAVD_VM_EXIT rc=\$?"
+fi
+echo "TRAVD_VM_DONE uptime_s=\$(cut -d' ' -f1 /proc/uptime)"
+poweroff -f
+EOF
+chmod +x "$root/init"
+initramfs="$work_dir/initramfs.cpio.gz"
+if command -v cpio >/dev/null 2>&1; then
+  (cd "$root" && find . | cpio -o -H newc --quiet) | gzip -1 >"$initramfs"
+else
+  (cd "$root" && find . | "$busybox" cpio -o -H newc 2>/dev/null) | gzip -1 >"$initramfs"
+fi
+
+# --- boot ---------------------------------------------------------------------------
+accel=tcg
+[[ -r /dev/kvm && -w /dev/kvm ]] && accel=kvm
+log="$work_dir/serial.log"
+echo "booting qemu ($accel, timeout ${timeout_s}s), serial log $log"
+start_s=$(date +%s.%N)
+set +e
+timeout -k 10 "$timeout_s" "$qemu" -nographic -m 512M -no-reboot -accel "$accel" -nic none \
+  -kernel "$kernel_dir/vmlinuz" -initrd "$initramfs" \
+  -append 'console=ttyS0 panic=-1 quiet' </dev/null >"$log" 2>&1
+qemu_rc=$?
+set -e
+end_s=$(date +%s.%N)
+# The console also carries terminal resets and colour escapes: strip them.
+sed -E 's/\x1b\[[0-9;?]*[A-Za-z]//g; s/\x1bc//g; s/\x1b[()][0-9A-Za-z]//g; s/\r//g' "$log" >"$log.txt"
+wall_s=$(awk -v a="$start_s" -v b="$end_s" 'BEGIN { printf "%.1f", b - a }')
+
+grep -E '^(CHECK|NOTE|TRAVD_VM_)' "$log.txt" || true
+boot_s="$(sed -n 's/.*TRAVD_VM_BOOTED uptime_s=\([0-9.]*\).*/\1/p' "$log.txt" | head -n 1)"
+test_time_s="$(sed -n 's/.*TRAVD_VM_TEST_TIME \([0-9.]*\) s.*/\1/p' "$log.txt" | head -n 1)"
+echo "VM timing: wall ${wall_s}s for qemu start to power-off; guest uptime at /init ${boot_s:-?}s; test ${test_time_s:-?}s (qemu rc $qemu_rc)"
+if [[ $qemu_rc -eq 124 || $qemu_rc -eq 137 ]]; then
+  tail -n 30 "$log.txt"
+  fail "timed out after ${timeout_s}s"
+fi
+grep -q '^TRAVD_VM_BOOTED' "$log.txt" || { tail -n 30 "$log.txt"; fail "guest never reached /init (qemu rc $qemu_rc)"; }
+grep -q '^TRAVD_VM_SETUP_FAIL' "$log.txt" && fail "CAN setup inside the guest failed"
+if grep -q '^TRAVD_VM_RESULT PASS' "$log.txt" && grep -q '^TRAVD_VM_EXIT rc=0$' "$log.txt"; then
+  echo "VM test PASS"
+  exit 0
+fi
+tail -n 30 "$log.txt"
+fail "test binary did not report PASS"
