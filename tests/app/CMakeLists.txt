@@ -1,0 +1,6 @@
+# The travd command on good and bad input: exit codes and messages that name
+# the file and line. Label "replay" so the sanitizer build runs it too.
+add_test(NAME app_commands_good_and_bad_input
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/commands.sh $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd>
+                 ${CMAKE_CURRENT_BINARY_DIR}/work ${PROJECT_SOURCE_DIR}/config)
+set_tests_properties(app_commands_good_and_bad_input PROPERTIES LABELS replay TIMEOUT 600)

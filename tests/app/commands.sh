@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# commands.sh SIM TRAVD WORKDIR CONFIG_DIR
+# Each case runs travd, checks its exit status and that stderr names the culprit.
+set -uo pipefail
+sim=$1 travd=$2 work=$3 config_dir=$4
+rm -rf "$work" && mkdir -p "$work"
+failures=0 passed=0
+
+# expect NAME STATUS PATTERN -- command...: PATTERN must appear in stdout+stderr.
+expect() {
+  local name=$1 status=$2 pattern=$3
+  shift 4
+  local out
+  out=$("$@" 2>&1)
+  local got=$?
+  if [[ $got -ne $status ]] || ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL $name: exit $got (want $status), output:"
+    sed 's/^/    /' <<<"$out"
+    failures=$((failures + 1))
+  else
+    echo "ok   $name"
+    passed=$((passed + 1))
+  fi
+}
+
+"$sim" --scene lab --width 160 --height 120 --frames 12 --out "$work/seq" >/dev/null || exit 1
+
+expect "replay of a good sequence" 0 "replay: 12 frames \(0 bad\)" -- "$travd" replay "$work/seq" --out "$work/out" --quiet
+for f in map.yaml map.pgm map.png; do
+  [[ -s $work/out/$f ]] || { echo "FAIL replay wrote no $f"; failures=$((failures + 1)); }
+done
+expect "frame labels" 0 "replay: 3 frames" -- "$travd" replay "$work/seq" --out "$work/lab" --max-frames 3 --frame-labels --quiet
+[[ -s $work/lab/labels/000002.png ]] || { echo "FAIL no frame label image"; failures=$((failures + 1)); }
+
+expect "missing sequence" 2 "nope: not a directory" -- "$travd" replay "$work/nope" --out "$work/x"
+
+cp -r "$work/seq" "$work/corrupt"
+bad_png=$(awk '!/^#/ {print $2; exit}' "$work/corrupt/depth.txt" | head -1)
+second_png=$(awk '!/^#/ {n++; if (n == 3) print $2}' "$work/corrupt/depth.txt")
+echo "not a png" >"$work/corrupt/$second_png"
+expect "corrupt frame is skipped, named, map kept" 3 "$second_png.*not a PNG" -- "$travd" replay "$work/corrupt" --out "$work/corrupt_out" --quiet
+[[ -s $work/corrupt_out/map.pgm ]] || { echo "FAIL no map after a bad frame"; failures=$((failures + 1)); }
+
+cp -r "$work/seq" "$work/eightbit"
+python3 - "$work/eightbit/$bad_png" <<'PY' || exit 1
+import struct, sys, zlib
+w, h = 160, 120
+raw = b"".join(b"\x00" + bytes(w) for _ in range(h))
+def chunk(t, d): return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
+open(sys.argv[1], "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0))
+                             + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+PY
+expect "8-bit PNG refused by name" 2 "$bad_png.*16-bit" -- "$travd" replay "$work/eightbit" --out "$work/e_out" --quiet
+
+cp -r "$work/seq" "$work/badpose"
+line=$(grep -n -v '^#' "$work/badpose/groundtruth.txt" | sed -n 2p | cut -d: -f1)
+sed -i "${line}s/ [^ ]* / nan /" "$work/badpose/groundtruth.txt"
+expect "NaN in a pose names file:line" 2 "groundtruth.txt:$line" -- "$travd" replay "$work/badpose" --out "$work/p_out"
+
+cp -r "$work/seq" "$work/badline"
+echo "1700000099.0 only-two" >>"$work/badline/groundtruth.txt"
+lines=$(wc -l <"$work/badline/groundtruth.txt")
+expect "malformed line names file:line" 2 "groundtruth.txt:$lines" -- "$travd" replay "$work/badline" --out "$work/l_out"
+
+printf '[label]\nmax_step_m = 0.1\nmax_stepp_m = 0.2\n' >"$work/typo.toml"
+expect "unknown config key names file:line" 2 "typo.toml:3.*max_stepp_m" -- "$travd" replay "$work/seq" --out "$work/c_out" --config "$work/typo.toml"
+printf '[label]\nmax_slope_deg = 95\n' >"$work/range.toml"
+expect "out-of-range config value" 2 "range.toml:2.*max_slope_deg" -- "$travd" replay "$work/seq" --out "$work/c_out" --config "$work/range.toml"
+for cfg in "$config_dir"/*.toml; do
+  expect "shipped config $(basename "$cfg")" 0 "replay: 12 frames" -- "$travd" replay "$work/seq" --out "$work/cfg_out" --config "$cfg" --quiet
+done
+
+png=$work/seq/$(awk '!/^#/ {print $2; exit}' "$work/seq/depth.txt")
+expect "label one image" 0 "label: .* columns" -- "$travd" label "$png" --gravity 0,9.22,3.36 --out "$work/one.png"
+[[ -s $work/one.png ]] || { echo "FAIL label wrote nothing"; failures=$((failures + 1)); }
+expect "label with bad gravity" 2 "--gravity" -- "$travd" label "$png" --gravity 0,abc,1 --out "$work/x.png"
+expect "label with zero gravity" 2 "--gravity" -- "$travd" label "$png" --gravity 0,0,0 --out "$work/x.png"
+expect "label of a missing image" 2 "missing.png" -- "$travd" label "$work/missing.png" --gravity 0,9.81,0 --out "$work/x.png"
+
+expect "score passes its own map" 0 "wrong 0.00%" -- "$travd" score "$work/out/map.yaml" "$work/out/map.yaml" --max-wrong-pct 0
+expect "score threshold fails" 1 "exceeds" -- "$travd" score "$work/out/map.yaml" "$work/seq/groundtruth_map.yaml" --max-wrong-pct -1
+
+echo "$passed passed, $failures failed"
+[[ $failures -eq 0 ]]
