@@ -1,13 +1,16 @@
 # Stage libraries, lowest first; each links only what sits below it.
 #   core <- normals, grid <- label <- fuse <- pipeline
-#   core <- io(png) ; fuse <- io(map files) ; io <- acquire ; all <- config <- app
+#   core <- io(png) ; fuse <- io(map files), shm ; io <- acquire ; core <- kinect
+#   all <- config <- app
 add_subdirectory(core)
 add_subdirectory(normals)
 add_subdirectory(grid)
 add_subdirectory(label)
 add_subdirectory(fuse)
+add_subdirectory(shm)
 add_subdirectory(io)
 add_subdirectory(acquire)
+add_subdirectory(kinect)
 add_subdirectory(config)
 add_subdirectory(pipeline)
 add_subdirectory(app)

@@ -1,2 +1,3 @@
 add_subdirectory(sim)
 add_subdirectory(canimu)
+add_subdirectory(travd-shm-read)

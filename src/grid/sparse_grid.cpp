@@ -1,6 +1,7 @@
 #include "grid/sparse_grid.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -8,11 +9,21 @@
 namespace travd {
 namespace {
 
-// Grows a buffer to at least n elements. Only the first frame (or a frame
-// larger than any before) pays for it; steady state reuses the storage.
-template <typename T>
-void ensure_size(std::vector<T>& v, std::size_t n) {
-  if (v.size() < n) v.resize(n);
+// Cell indices are packed into 21 bits each: +-2^20 cells is +-42 km at 4 cm.
+constexpr int kIndexBits = 21;
+constexpr std::int32_t kIndexBias = 1 << (kIndexBits - 1);
+constexpr float kMaxIndex = static_cast<float>(kIndexBias - 1);
+
+std::uint64_t pack_key(std::int32_t ix, std::int32_t iy, std::int32_t iz) {
+  const auto u = [](std::int32_t v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v + kIndexBias)); };
+  return (u(ix) << (2 * kIndexBits)) | (u(iy) << kIndexBits) | u(iz);
+}
+
+// floor() for |v| < 2^31 without a libm call: baseline x86-64 has no SSE4.1
+// round instruction, and std::floor per coordinate dominated the grid build.
+std::int32_t floor_to_int(float v) {
+  const auto t = static_cast<std::int32_t>(v);  // truncates towards zero
+  return t - static_cast<std::int32_t>(v < static_cast<float>(t));
 }
 
 }  // namespace
@@ -22,18 +33,30 @@ SparseGrid::SparseGrid(const GridConfig& config)
   if (!(config.cell_m > 0.0) || !std::isfinite(config.cell_m)) {
     throw std::invalid_argument("grid cell_m must be a positive number");
   }
+  resize_table(std::size_t{1} << 14);
+}
+
+void SparseGrid::resize_table(std::size_t slots) {
+  slot_bits_ = std::countr_zero(slots);
+  slot_key_.assign(slots, 0);
+  slot_cell_.assign(slots, 0);
 }
 
 void SparseGrid::reserve(std::size_t max_points, std::size_t max_columns) {
-  for (auto* v : {&point_ix_, &point_iy_, &point_iz_}) ensure_size(*v, max_points);
-  ensure_size(point_order_, max_points);
-  ensure_size(scratch_order_, max_points);
-  ensure_size(point_map_, max_points);
-  ensure_size(normal_map_, max_points);
-  ensure_size(box_column_, max_columns);
-  ensure_size(box_count_, max_columns + 1);
-  columns_.reserve(max_columns);
-  cells_.reserve(max_points);
+  // A frame has far fewer cells than points; a quarter of the points is a
+  // generous bound for a depth image, and the table grows if ever exceeded.
+  // generous bound for a depth image (a 640x480 frame makes about 8000), and
+  // the table grows if ever exceeded. A small table stays in cache.
+  const std::size_t max_cells = std::clamp<std::size_t>(max_points / 16, 1024, 32768);
+  std::size_t slots = std::size_t{1} << 14;
+  while (slots < 2 * max_cells) slots <<= 1;
+  if (slots > slot_key_.size()) resize_table(slots);
+  accumulators_.reserve(max_cells);
+  cell_order_.reserve(max_cells);
+  cells_.reserve(max_cells);
+  columns_.reserve(std::min(max_cells, max_columns));
+  if (box_column_.size() < max_columns) box_column_.resize(max_columns);
+  if (box_count_.size() < max_columns + 1) box_count_.resize(max_columns + 1);
 }
 
 std::int32_t SparseGrid::cell_index(double coordinate_m) const {
@@ -45,6 +68,36 @@ std::int64_t SparseGrid::find_column(std::int32_t ix, std::int32_t iy) const {
   const std::int64_t by = static_cast<std::int64_t>(iy) - box_min_iy_;
   if (bx < 0 || by < 0 || bx >= box_width_ || by >= box_height_) return -1;
   return box_column_[static_cast<std::size_t>(by * box_width_ + bx)];
+}
+
+std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz) {
+  const std::uint64_t stored = key + 1;
+  const std::size_t mask = slot_key_.size() - 1;
+  // Fibonacci hashing spreads the clustered keys of neighbouring cells.
+  std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+  for (;; s = (s + 1) & mask) {
+    if (slot_key_[s] == stored) return slot_cell_[s];
+    if (slot_key_[s] == 0) break;
+  }
+  if (2 * (accumulators_.size() + 1) > slot_key_.size()) {
+    // Keep the table at most half full; growing reallocates (first frames only).
+    std::vector<std::uint64_t> keys;
+    keys.reserve(accumulators_.size());
+    for (const Accumulator& a : accumulators_) keys.push_back(pack_key(a.ix, a.iy, a.iz));
+    resize_table(slot_key_.size() * 2);
+    for (std::size_t c = 0; c < keys.size(); ++c) {
+      const std::size_t m = slot_key_.size() - 1;
+      std::size_t t = static_cast<std::size_t>((keys[c] * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+      while (slot_key_[t] != 0) t = (t + 1) & m;
+      slot_key_[t] = keys[c] + 1;
+      slot_cell_[t] = static_cast<std::uint32_t>(c);
+    }
+    return find_or_add_cell(key, ix, iy, iz);
+  }
+  slot_key_[s] = stored;
+  slot_cell_[s] = static_cast<std::uint32_t>(accumulators_.size());
+  accumulators_.push_back(Accumulator{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero(), 0, 0, ix, iy, iz});
+  return slot_cell_[s];
 }
 
 void SparseGrid::build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
@@ -64,131 +117,127 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
   if (points.size() != normals.size()) throw std::invalid_argument("grid: points and normals differ in size");
   columns_.clear();
   cells_.clear();
-  const std::size_t n_in = points.size();
-  ensure_size(point_ix_, n_in);
-  ensure_size(point_iy_, n_in);
-  ensure_size(point_iz_, n_in);
-  ensure_size(point_map_, n_in);
-  ensure_size(normal_map_, n_in);
-  ensure_size(point_order_, n_in);
-  ensure_size(scratch_order_, n_in);
+  // Empty the table by clearing just the slots of last frame's cells (far
+  // fewer than the slots). Each probe finds its key: zeros left by earlier
+  // removals are stepped over, never taken for the end of a chain.
+  {
+    const std::size_t mask = slot_key_.size() - 1;
+    for (const Accumulator& a : accumulators_) {
+      const std::uint64_t key = pack_key(a.ix, a.iy, a.iz);
+      std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+      while (slot_key_[s] != key + 1) s = (s + 1) & mask;
+      slot_key_[s] = 0;
+    }
+    accumulators_.clear();
+  }
 
-  // Pass 1: move valid points into the map frame, discretise, and find the
-  // frame's bounding box of column and z indices.
+  // Pass 1: move each valid point into the map frame and add it to its cell.
   std::int32_t min_ix = std::numeric_limits<std::int32_t>::max(), max_ix = std::numeric_limits<std::int32_t>::min();
-  std::int32_t min_iy = min_ix, max_iy = max_ix, min_iz = min_ix, max_iz = max_ix;
-  std::size_t n = 0;
-  // Coordinates whose cell index would overflow int32 are refused (garbage in).
-  constexpr float kMaxIndex = 1.0e9f;
-  for (std::size_t i = 0; i < n_in; ++i) {
+  std::int32_t min_iy = min_ix, max_iy = max_ix;
+  std::uint64_t last_key = ~std::uint64_t{0};
+  std::uint32_t last_cell = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3f& p_in = points[i];
     if (!p_in.allFinite()) continue;
+    // Sums are kept in the input frame and moved into the map frame once per
+    // cell (the transform is affine): only the cell key needs p in the map frame.
     Eigen::Vector3f p = p_in;
-    Eigen::Vector3f nrm = normals[i];
-    if constexpr (kTransform) {
-      p = rotation * p_in + translation;
-      nrm = rotation * normals[i];
+    if constexpr (kTransform) p = rotation * p_in + translation;
+    const Eigen::Vector3f scaled = p * inv_cell_;
+    // Coordinates whose cell index would not fit the key are garbage in.
+    if (!(std::fabs(scaled.x()) < kMaxIndex && std::fabs(scaled.y()) < kMaxIndex &&
+          std::fabs(scaled.z()) < kMaxIndex)) {
+      continue;
     }
-    const float fx = std::floor(p.x() * inv_cell_), fy = std::floor(p.y() * inv_cell_),
-                fz = std::floor(p.z() * inv_cell_);
-    if (!(std::fabs(fx) < kMaxIndex && std::fabs(fy) < kMaxIndex && std::fabs(fz) < kMaxIndex)) continue;
-    const auto ix = static_cast<std::int32_t>(fx), iy = static_cast<std::int32_t>(fy),
-               iz = static_cast<std::int32_t>(fz);
-    point_ix_[n] = ix;
-    point_iy_[n] = iy;
-    point_iz_[n] = iz;
-    point_map_[n] = p;
-    normal_map_[n] = nrm;
-    min_ix = std::min(min_ix, ix);
-    max_ix = std::max(max_ix, ix);
-    min_iy = std::min(min_iy, iy);
-    max_iy = std::max(max_iy, iy);
-    min_iz = std::min(min_iz, iz);
-    max_iz = std::max(max_iz, iz);
-    ++n;
+    const std::int32_t ix = floor_to_int(scaled.x()), iy = floor_to_int(scaled.y()), iz = floor_to_int(scaled.z());
+    const std::uint64_t key = pack_key(ix, iy, iz);
+    if (key != last_key) {
+      last_cell = find_or_add_cell(key, ix, iy, iz);
+      last_key = key;
+      min_ix = std::min(min_ix, ix);
+      max_ix = std::max(max_ix, ix);
+      min_iy = std::min(min_iy, iy);
+      max_iy = std::max(max_iy, iy);
+    }
+    Accumulator& a = accumulators_[last_cell];
+    a.point_sum += p_in;
+    ++a.points;
+    if (normals[i].allFinite()) {
+      a.normal_sum += normals[i];
+      ++a.normals;
+    }
   }
-  if (n == 0) {
+  const std::size_t n_cells = accumulators_.size();
+  if (n_cells == 0) {
     box_width_ = box_height_ = 0;
     return;
   }
   const std::int64_t width = static_cast<std::int64_t>(max_ix) - min_ix + 1;
   const std::int64_t height = static_cast<std::int64_t>(max_iy) - min_iy + 1;
-  const std::int64_t depth = static_cast<std::int64_t>(max_iz) - min_iz + 1;
-  // The dense box is the column hash; a frame spanning more than this is not a
-  // depth camera frame (points beyond the sensor range are rejected upstream).
+  // The dense box is the column index; a frame spanning more than this is not
+  // a depth camera frame (points beyond the sensor range are rejected upstream).
   constexpr std::int64_t kMaxBoxColumns = std::int64_t{1} << 26;
-  if (width * height > kMaxBoxColumns || depth > kMaxBoxColumns) {
-    throw std::invalid_argument("grid: frame extent too large for the column index");
-  }
+  if (width * height > kMaxBoxColumns) throw std::invalid_argument("grid: frame extent too large for the column index");
   box_min_ix_ = min_ix;
   box_min_iy_ = min_iy;
   box_width_ = static_cast<std::int32_t>(width);
   box_height_ = static_cast<std::int32_t>(height);
   const auto box_size = static_cast<std::size_t>(width * height);
-  const auto z_size = static_cast<std::size_t>(depth);
-  ensure_size(box_column_, box_size);
-  ensure_size(box_count_, std::max(box_size, z_size) + 1);
+  if (box_column_.size() < box_size) box_column_.resize(box_size);
+  if (box_count_.size() < box_size + 1) box_count_.resize(box_size + 1);
 
-  // Pass 2: LSD radix sort of the points by (column, z) as two stable counting
-  // sorts: first by z, then by column. Each is O(n); together they leave the
-  // points grouped by column, and each column's points ordered by z.
-  std::fill_n(box_count_.begin(), z_size + 1, 0u);
-  for (std::size_t i = 0; i < n; ++i) ++box_count_[static_cast<std::size_t>(point_iz_[i] - min_iz) + 1];
-  for (std::size_t z = 1; z <= z_size; ++z) box_count_[z] += box_count_[z - 1];
-  for (std::size_t i = 0; i < n; ++i) {
-    scratch_order_[box_count_[static_cast<std::size_t>(point_iz_[i] - min_iz)]++] = static_cast<std::uint32_t>(i);
-  }
-  auto column_of = [&](std::uint32_t i) {
-    return static_cast<std::size_t>(point_iy_[i] - min_iy) * static_cast<std::size_t>(width) +
-           static_cast<std::size_t>(point_ix_[i] - min_ix);
+  // Pass 2: counting sort of the cells by column, then by z inside a column
+  // (a handful of cells each: insertion sort).
+  auto column_of = [&](const Accumulator& a) {
+    return static_cast<std::size_t>(a.iy - min_iy) * static_cast<std::size_t>(width) +
+           static_cast<std::size_t>(a.ix - min_ix);
   };
   std::fill_n(box_count_.begin(), box_size + 1, 0u);
-  for (std::size_t i = 0; i < n; ++i) ++box_count_[column_of(static_cast<std::uint32_t>(i)) + 1];
+  for (const Accumulator& a : accumulators_) ++box_count_[column_of(a) + 1];
   for (std::size_t c = 1; c <= box_size; ++c) box_count_[c] += box_count_[c - 1];
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t i = scratch_order_[k];
-    point_order_[box_count_[column_of(i)]++] = i;
-  }
+  cell_order_.resize(n_cells);
+  for (std::size_t k = 0; k < n_cells; ++k) cell_order_[box_count_[column_of(accumulators_[k])]++] = static_cast<std::uint32_t>(k);
 
-  // Pass 3: run-length aggregation into cells and columns.
+  // Pass 3: emit columns (in box order) and their cells (in z order).
   std::fill_n(box_column_.begin(), box_size, -1);
   std::size_t k = 0;
-  while (k < n) {
-    const std::uint32_t first = point_order_[k];
-    const std::size_t box = column_of(first);
-    GridColumn column;
-    column.ix = point_ix_[first];
-    column.iy = point_iy_[first];
-    column.first_cell = static_cast<std::uint32_t>(cells_.size());
-    while (k < n && column_of(point_order_[k]) == box) {
-      const std::int32_t iz = point_iz_[point_order_[k]];
-      Eigen::Vector3f point_sum = Eigen::Vector3f::Zero();
-      Eigen::Vector3f normal_sum = Eigen::Vector3f::Zero();
-      std::uint32_t points_in = 0, normals_in = 0;
-      while (k < n) {
-        const std::uint32_t i = point_order_[k];
-        if (point_iz_[i] != iz || column_of(i) != box) break;
-        point_sum += point_map_[i];
-        ++points_in;
-        if (normal_map_[i].allFinite()) {
-          normal_sum += normal_map_[i];
-          ++normals_in;
-        }
-        ++k;
+  while (k < n_cells) {
+    const std::size_t box = column_of(accumulators_[cell_order_[k]]);
+    std::size_t end = k + 1;
+    while (end < n_cells && column_of(accumulators_[cell_order_[end]]) == box) ++end;
+    for (std::size_t a = k + 1; a < end; ++a) {
+      const std::uint32_t v = cell_order_[a];
+      std::size_t b = a;
+      while (b > k && accumulators_[cell_order_[b - 1]].iz > accumulators_[v].iz) {
+        cell_order_[b] = cell_order_[b - 1];
+        --b;
       }
+      cell_order_[b] = v;
+    }
+    GridColumn column;
+    column.ix = accumulators_[cell_order_[k]].ix;
+    column.iy = accumulators_[cell_order_[k]].iy;
+    column.first_cell = static_cast<std::uint32_t>(cells_.size());
+    column.cell_count = static_cast<std::uint32_t>(end - k);
+    for (; k < end; ++k) {
+      const Accumulator& a = accumulators_[cell_order_[k]];
       GridCell cell;
-      cell.iz = iz;
-      cell.point_count = points_in;
-      cell.mean_point_m = point_sum / static_cast<float>(points_in);
+      cell.iz = a.iz;
+      cell.point_count = a.points;
+      cell.mean_point_m = a.point_sum / static_cast<float>(a.points);
+      Eigen::Vector3f normal_sum = a.normal_sum;
+      if constexpr (kTransform) {
+        cell.mean_point_m = rotation * cell.mean_point_m + translation;
+        normal_sum = rotation * normal_sum;
+      }
       const float norm = normal_sum.norm();
       // Normals that cancel out (opposite orientations) carry no direction.
-      if (normals_in > 0 && norm > 1e-3f * static_cast<float>(normals_in)) {
+      if (a.normals > 0 && norm > 1e-3f * static_cast<float>(a.normals)) {
         cell.mean_normal = normal_sum / norm;
-        cell.normal_count = normals_in;
+        cell.normal_count = a.normals;
       }
       cells_.push_back(cell);
     }
-    column.cell_count = static_cast<std::uint32_t>(cells_.size()) - column.first_cell;
     box_column_[box] = static_cast<std::int32_t>(columns_.size());
     columns_.push_back(column);
   }

@@ -6,10 +6,13 @@
 // and the mean normal of what fell in it.
 //
 // Implementation (chosen by benchmark against the paper's unordered_map of
-// std::map, see bench/bench_grid.cpp): an LSD radix sort of the points by
-// (column, z) as two O(n) counting sorts over the frame's dense bounding box.
-// The box doubles as an O(1) perfect hash from (ix, iy) to the column. Same
-// semantics as the paper's structure: instantiate only non-empty cells, access
+// std::map, see bench/bench_grid.cpp): points accumulate straight into cells
+// found through an open-addressing hash of (ix, iy, iz); consecutive pixels
+// mostly fall in the same cell, so most points skip the hash altogether. The
+// few thousand cells are then ordered by (column, z) with a counting sort over
+// the frame's dense x-y bounding box, which doubles as an O(1) perfect hash
+// from (ix, iy) to the column. Same semantics as the paper's structure:
+// instantiate only non-empty cells, access
 // any cell and its neighbours, iterate a column's cells in z order.
 //
 // Contract: no I/O, no clock, no threads. reserve() sizes every buffer; build()
@@ -77,16 +80,26 @@ class SparseGrid {
   void build_impl(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
                   const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation);
 
+  struct Accumulator {
+    Eigen::Vector3f point_sum;
+    Eigen::Vector3f normal_sum;
+    std::uint32_t points, normals;
+    std::int32_t ix, iy, iz;
+  };
+  std::uint32_t find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz);
+  void resize_table(std::size_t slots);
+
   double cell_m_;
   float inv_cell_;
   // Frame bounding box of column indices (inclusive min, size).
   std::int32_t box_min_ix_ = 0, box_min_iy_ = 0, box_width_ = 0, box_height_ = 0;
   std::vector<std::int32_t> box_column_;       // box cell -> column index or -1
   std::vector<std::uint32_t> box_count_;       // counting-sort scratch
-  std::vector<std::uint32_t> point_order_;     // point indices sorted by (column, z)
-  std::vector<std::uint32_t> scratch_order_;   // first radix pass (by z)
-  std::vector<std::int32_t> point_ix_, point_iy_, point_iz_;
-  std::vector<Eigen::Vector3f> point_map_, normal_map_;
+  std::vector<std::uint64_t> slot_key_;        // packed (ix, iy, iz) + 1; 0 = empty slot
+  std::vector<std::uint32_t> slot_cell_;       // slot -> accumulator index
+  int slot_bits_ = 0;
+  std::vector<Accumulator> accumulators_;
+  std::vector<std::uint32_t> cell_order_;      // accumulators sorted by (column, z)
   std::vector<GridColumn> columns_;
   std::vector<GridCell> cells_;
 };

@@ -16,10 +16,10 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   const auto inv_cell = static_cast<float>(1.0 / cell_m);
   const auto half_cell = static_cast<float>(0.5 * cell_m);
 
+  // Called only for pairs whose far pixel lies beyond the jump threshold.
   auto test_pair = [&](std::size_t near_i, std::size_t far_i) {
     const Eigen::Vector3f& pn = image.points_m[near_i];
     const Eigen::Vector3f& pf = image.points_m[far_i];
-    if (!(pf.z() - pn.z() > jump * pn.z() * pn.z())) return;  // NaN compares false: invalid pixels drop out
     const Eigen::Vector3f near_map = r * pn + t;
     const Eigen::Vector3f far_map = r * pf + t;
     if (!(near_map.z() - far_map.z() > max_step)) return;
@@ -37,15 +37,18 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
-      if (u + 1 < w) {
-        test_pair(i, i + 1);
-        test_pair(i + 1, i);
-      }
-      if (v + 1 < h) {
-        const std::size_t below = i + static_cast<std::size_t>(w);
-        test_pair(i, below);
-        test_pair(below, i);
-      }
+      const float z = image.points_m[i].z();
+      // NaN compares false: pairs with an invalid pixel drop out here.
+      auto check = [&](std::size_t other) {
+        const float zo = image.points_m[other].z();
+        if (zo - z > jump * z * z) {
+          test_pair(i, other);
+        } else if (z - zo > jump * zo * zo) {
+          test_pair(other, i);
+        }
+      };
+      if (u + 1 < w) check(i + 1);
+      if (v + 1 < h) check(i + static_cast<std::size_t>(w));
     }
   }
   // One edge per column, keeping the lowest far side (the worst case).

@@ -1,0 +1,242 @@
+#include "shm/shm_map.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "core/error.hpp"
+#include "travd/travd_shm.h"
+
+namespace travd {
+namespace {
+
+constexpr std::size_t kSequenceWord = offsetof(travd_shm_header, sequence) / 4;
+constexpr std::size_t kDegradedWord = offsetof(travd_shm_header, degraded_bits) / 4;
+constexpr std::size_t kHeaderWords = TRAVD_SHM_HEADER_SIZE / 4;
+
+[[noreturn]] void throw_errno(const std::string& name, const char* call, int error_number) {
+  throw InputError(name, std::string(call) + ": " + std::strerror(error_number) + " (errno " +
+                             std::to_string(error_number) + ")");
+}
+
+std::uint64_t monotonic_now_ns() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::uint64_t>(now.tv_sec) * 1000000000ULL + static_cast<std::uint64_t>(now.tv_nsec);
+}
+
+void store_word(travd_shm_word* words, std::size_t index, std::uint32_t value) {
+  __atomic_store_n(&words[index], value, __ATOMIC_RELAXED);
+}
+
+std::uint32_t pack_cell(std::uint8_t state, std::uint8_t probability, std::int16_t height_mm) {
+  const travd_shm_cell cell{state, probability, height_mm};
+  std::uint32_t word = 0;
+  std::memcpy(&word, &cell, sizeof word);
+  return word;
+}
+
+std::int16_t height_to_mm(float height_m) {
+  const double mm = std::round(static_cast<double>(height_m) * 1000.0);
+  if (!std::isfinite(mm)) return TRAVD_SHM_HEIGHT_NONE;
+  // INT16_MIN is reserved for "no height", so the range is symmetric.
+  constexpr double kMaxMm = std::numeric_limits<std::int16_t>::max();
+  return static_cast<std::int16_t>(std::fmin(std::fmax(mm, -kMaxMm), kMaxMm));
+}
+
+std::uint8_t probability_to_u8(double probability) {
+  return static_cast<std::uint8_t>(std::lround(std::fmin(std::fmax(probability, 0.0), 1.0) * 255.0));
+}
+
+}  // namespace
+
+ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_cells,
+                           const ShmWriterOptions& options)
+    : name_(name), width_cells_(width_cells), height_cells_(height_cells), options_(options) {
+  if (name_.size() < 2 || name_[0] != '/' || name_.find('/', 1) != std::string::npos) {
+    throw InputError(name_, "shared memory name must be '/' followed by a name without '/'");
+  }
+  constexpr auto kMaxSide = static_cast<int>(TRAVD_SHM_MAX_SIDE_CELLS);
+  if (width_cells < 1 || height_cells < 1 || width_cells > kMaxSide || height_cells > kMaxSide) {
+    throw InputError(name_, "window must be 1.." + std::to_string(kMaxSide) + " cells per side, got " +
+                                std::to_string(width_cells) + " x " + std::to_string(height_cells));
+  }
+  size_bytes_ = travd_shm_total_size(static_cast<std::uint32_t>(width_cells), static_cast<std::uint32_t>(height_cells));
+  staging_.assign(static_cast<std::size_t>(width_cells) * static_cast<std::size_t>(height_cells), 0);
+
+  // A segment left by an earlier daemon is replaced, never resized in place:
+  // shrinking a segment that a reader maps would kill the reader with SIGBUS.
+  if (shm_unlink(name_.c_str()) != 0 && errno != ENOENT) throw_errno(name_, "shm_unlink (old segment)", errno);
+  fd_ = shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, options_.mode);
+  if (fd_ < 0) throw_errno(name_, "shm_open", errno);
+  auto fail = [&](const char* call) {
+    const int error_number = errno;
+    if (base_ != nullptr) munmap(base_, size_bytes_);
+    close(fd_);
+    shm_unlink(name_.c_str());
+    throw_errno(name_, call, error_number);
+  };
+  // shm_open applied the umask; the configured mode is what readers rely on.
+  if (fchmod(fd_, options_.mode) != 0) fail("fchmod");
+  if (ftruncate(fd_, static_cast<off_t>(size_bytes_)) != 0) fail("ftruncate");
+  // tmpfs allocates pages on first touch; a full /dev/shm would then kill the
+  // daemon with SIGBUS in publish(). Reserving them now turns that into a
+  // start-up error.
+  if (const int error_number = posix_fallocate(fd_, 0, static_cast<off_t>(size_bytes_)); error_number != 0) {
+    errno = error_number;
+    fail("posix_fallocate");
+  }
+  void* base = mmap(nullptr, size_bytes_, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, 0);
+  if (base == MAP_FAILED) fail("mmap");
+  base_ = base;
+
+  // Fill the segment once so readers see a valid, empty window before the
+  // first map: every cell unobserved, map_sequence 0.
+  travd_shm_header header{};
+  header.magic = TRAVD_SHM_MAGIC;
+  header.layout_version = TRAVD_SHM_LAYOUT_VERSION;
+  header.header_size = TRAVD_SHM_HEADER_SIZE;
+  header.cell_size = TRAVD_SHM_CELL_SIZE;
+  header.total_size = size_bytes_;
+  header.width_cells = static_cast<std::uint32_t>(width_cells_);
+  header.height_cells = static_cast<std::uint32_t>(height_cells_);
+  header.robot_qw = 1.0;
+  header.count_unobserved = header.width_cells * header.height_cells;
+  header.writer_pid = static_cast<std::uint32_t>(getpid());
+  begin_write();
+  auto* words = static_cast<travd_shm_word*>(base_);
+  const auto* header_words = reinterpret_cast<const travd_shm_word*>(&header);
+  for (std::size_t i = 0; i < kHeaderWords; ++i) {
+    if (i != kSequenceWord) store_word(words, i, header_words[i]);
+  }
+  const std::uint32_t unobserved =
+      pack_cell(TRAVD_SHM_STATE_UNOBSERVED, TRAVD_SHM_PROBABILITY_PRIOR, TRAVD_SHM_HEIGHT_NONE);
+  const std::size_t cells = static_cast<std::size_t>(width_cells_) * static_cast<std::size_t>(height_cells_);
+  for (std::size_t i = 0; i < cells; ++i) store_word(words, kHeaderWords + i, unobserved);
+  end_write();
+}
+
+ShmMapWriter::~ShmMapWriter() {
+  begin_write();
+  store_word(static_cast<travd_shm_word*>(base_), kDegradedWord,
+             last_degraded_bits_ | TRAVD_SHM_DEGRADED_WRITER_STOPPED);
+  end_write();
+  munmap(base_, size_bytes_);
+  if (options_.unlink_on_destroy) {
+    // Only our own segment: a newer daemon may have replaced the name.
+    struct stat ours {}, named {};
+    const int named_fd = shm_open(name_.c_str(), O_RDONLY, 0);
+    if (named_fd >= 0) {
+      if (fstat(fd_, &ours) == 0 && fstat(named_fd, &named) == 0 && ours.st_dev == named.st_dev &&
+          ours.st_ino == named.st_ino) {
+        shm_unlink(name_.c_str());
+      }
+      close(named_fd);
+    }
+  }
+  close(fd_);
+}
+
+void ShmMapWriter::begin_write() {
+  auto* words = static_cast<travd_shm_word*>(base_);
+  ++sequence_;  // odd: readers that start now, or overlap, retry
+  __atomic_store_n(&words[kSequenceWord], sequence_, __ATOMIC_RELAXED);
+  // Keeps the payload stores after the odd value (a release store would not).
+  __atomic_thread_fence(__ATOMIC_RELEASE);
+}
+
+void ShmMapWriter::end_write() {
+  auto* words = static_cast<travd_shm_word*>(base_);
+  ++sequence_;  // even: payload complete
+  __atomic_store_n(&words[kSequenceWord], sequence_, __ATOMIC_RELEASE);
+}
+
+void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, double centre_y_m,
+                           const RobotPose& pose, std::uint64_t capture_time_ns, std::uint32_t degraded_bits) {
+  const double cell_m = map.cell_m();
+  const double first_ix = std::floor(centre_x_m / cell_m) - static_cast<double>(width_cells_ / 2);
+  const double first_iy = std::floor(centre_y_m / cell_m) - static_cast<double>(height_cells_ / 2);
+  constexpr double kMinIndex = std::numeric_limits<std::int32_t>::min();
+  constexpr double kMaxIndex = std::numeric_limits<std::int32_t>::max();
+  // Written so that NaN fails every comparison and is refused.
+  if (!(first_ix >= kMinIndex && first_ix + width_cells_ - 1 <= kMaxIndex && first_iy >= kMinIndex &&
+        first_iy + height_cells_ - 1 <= kMaxIndex)) {
+    throw InputError(name_, "publish: window centre (" + std::to_string(centre_x_m) + ", " +
+                                std::to_string(centre_y_m) + ") m is not finite or out of the map's index range");
+  }
+  const auto origin_ix = static_cast<std::int32_t>(first_ix);
+  const auto origin_iy = static_cast<std::int32_t>(first_iy);
+
+  travd_shm_header header{};
+  header.magic = TRAVD_SHM_MAGIC;
+  header.layout_version = TRAVD_SHM_LAYOUT_VERSION;
+  header.header_size = TRAVD_SHM_HEADER_SIZE;
+  header.cell_size = TRAVD_SHM_CELL_SIZE;
+  header.total_size = size_bytes_;
+  header.degraded_bits = degraded_bits;
+  header.width_cells = static_cast<std::uint32_t>(width_cells_);
+  header.height_cells = static_cast<std::uint32_t>(height_cells_);
+  header.origin_ix = origin_ix;
+  header.origin_iy = origin_iy;
+  header.cell_m = cell_m;
+  header.origin_x_m = static_cast<double>(origin_ix) * cell_m;
+  header.origin_y_m = static_cast<double>(origin_iy) * cell_m;
+  header.robot_x_m = pose.position_m.x();
+  header.robot_y_m = pose.position_m.y();
+  header.robot_z_m = pose.position_m.z();
+  header.robot_qx = pose.orientation.x();
+  header.robot_qy = pose.orientation.y();
+  header.robot_qz = pose.orientation.z();
+  header.robot_qw = pose.orientation.w();
+  header.capture_time_ns = capture_time_ns;
+  header.map_sequence = map_sequence_ + 1;
+  header.writer_pid = static_cast<std::uint32_t>(getpid());
+
+  // Cells are computed into the private staging buffer first, so the
+  // seqlock's odd window covers only a word copy (tens of microseconds for
+  // 256 x 256) instead of the map look-ups (milliseconds): readers rarely
+  // have to retry.
+  std::uint32_t counts[4] = {0, 0, 0, 0};
+  std::size_t index = 0;
+  for (std::int32_t row = 0; row < height_cells_; ++row) {
+    const std::int32_t iy = origin_iy + row;
+    for (std::int32_t column = 0; column < width_cells_; ++column, ++index) {
+      const MapCell* cell = map.find(origin_ix + column, iy);
+      const auto state = static_cast<std::uint8_t>(map.state_of(cell));
+      ++counts[state];
+      staging_[index] = cell == nullptr
+                            ? pack_cell(state, TRAVD_SHM_PROBABILITY_PRIOR, TRAVD_SHM_HEIGHT_NONE)
+                            : pack_cell(state, probability_to_u8(TraversabilityMap::probability(cell->log_odds)),
+                                        height_to_mm(cell->height_m));
+    }
+  }
+  static_assert(static_cast<int>(CellState::kUnobserved) == TRAVD_SHM_STATE_UNOBSERVED &&
+                static_cast<int>(CellState::kUnknown) == TRAVD_SHM_STATE_UNKNOWN &&
+                static_cast<int>(CellState::kTraversable) == TRAVD_SHM_STATE_TRAVERSABLE &&
+                static_cast<int>(CellState::kNonTraversable) == TRAVD_SHM_STATE_NON_TRAVERSABLE);
+  header.count_unobserved = counts[TRAVD_SHM_STATE_UNOBSERVED];
+  header.count_unknown = counts[TRAVD_SHM_STATE_UNKNOWN];
+  header.count_traversable = counts[TRAVD_SHM_STATE_TRAVERSABLE];
+  header.count_non_traversable = counts[TRAVD_SHM_STATE_NON_TRAVERSABLE];
+  header.publish_time_ns = monotonic_now_ns();
+
+  auto* words = static_cast<travd_shm_word*>(base_);
+  const auto* header_words = reinterpret_cast<const travd_shm_word*>(&header);
+  begin_write();
+  for (std::size_t i = 0; i < kHeaderWords; ++i) {
+    if (i != kSequenceWord) store_word(words, i, header_words[i]);
+  }
+  for (std::size_t i = 0; i < staging_.size(); ++i) store_word(words, kHeaderWords + i, staging_[i]);
+  end_write();
+  ++map_sequence_;
+  last_degraded_bits_ = degraded_bits;
+}
+
+}  // namespace travd

@@ -1,0 +1,257 @@
+/*
+ * travd-shm-read: inspects the map travd publishes in shared memory, using
+ * only the public C header (it doubles as the example a controller author
+ * copies: open read-only, map the fstat size, travd_shm_read into a private
+ * buffer, retry on -1).
+ *
+ *   travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N]
+ *
+ * --once (default) prints the header, per-state cell counts and, with
+ * --ascii, a coarse rendering (top line = highest y; '#' non-traversable,
+ * '?' unknown, '.' traversable, ' ' unobserved, 'R' robot; each character
+ * shows the most cautious state of the cells it covers). --watch prints one
+ * line per interval until interrupted and reopens the name when the daemon
+ * stops or restarts. Exit status: 0 ok, 1 segment missing/unreadable or no
+ * consistent copy, 2 usage.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "travd/travd_shm.h"
+
+typedef struct segment {
+  const void* base;
+  size_t size;
+  void* copy;
+} segment;
+
+static volatile sig_atomic_t g_stop = 0;
+static void on_signal(int signal_number) {
+  (void)signal_number;
+  g_stop = 1;
+}
+
+static void sleep_ms(long ms) {
+  struct timespec pause;
+  pause.tv_sec = ms / 1000;
+  pause.tv_nsec = (ms % 1000) * 1000000L;
+  nanosleep(&pause, NULL);
+}
+
+static double age_ms(uint64_t time_ns) {
+  struct timespec now;
+  uint64_t now_ns;
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  now_ns = (uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec;
+  return now_ns >= time_ns ? (double)(now_ns - time_ns) / 1e6 : -(double)(time_ns - now_ns) / 1e6;
+}
+
+/* 0 on success; prints the reason and returns -1 otherwise. */
+static int open_segment(const char* name, segment* out, int quiet) {
+  struct stat info;
+  void* base;
+  int fd = shm_open(name, O_RDONLY, 0);
+  if (fd < 0) {
+    if (!quiet) fprintf(stderr, "travd-shm-read: %s: shm_open: %s\n", name, strerror(errno));
+    return -1;
+  }
+  if (fstat(fd, &info) != 0) {
+    if (!quiet) fprintf(stderr, "travd-shm-read: %s: fstat: %s\n", name, strerror(errno));
+    close(fd);
+    return -1;
+  }
+  if ((size_t)info.st_size < TRAVD_SHM_HEADER_SIZE) {
+    if (!quiet) fprintf(stderr, "travd-shm-read: %s: not a travd map (size %ld)\n", name, (long)info.st_size);
+    close(fd);
+    return -1;
+  }
+  base = mmap(NULL, (size_t)info.st_size, PROT_READ, MAP_SHARED, fd, 0);
+  close(fd);
+  if (base == MAP_FAILED) {
+    if (!quiet) fprintf(stderr, "travd-shm-read: %s: mmap: %s\n", name, strerror(errno));
+    return -1;
+  }
+  out->base = base;
+  out->size = (size_t)info.st_size;
+  out->copy = malloc(out->size); /* malloc is suitably aligned for the header */
+  if (out->copy == NULL) {
+    munmap(base, out->size);
+    if (!quiet) fprintf(stderr, "travd-shm-read: %s: out of memory\n", name);
+    return -1;
+  }
+  return 0;
+}
+
+static void close_segment(segment* seg) {
+  munmap((void*)seg->base, seg->size);
+  free(seg->copy);
+  seg->base = NULL;
+  seg->copy = NULL;
+}
+
+/* A publish takes well under a millisecond; 200 tries 50 us apart is ample. */
+static int snapshot(const segment* seg) {
+  int attempt;
+  for (attempt = 0; attempt < 200; ++attempt) {
+    struct timespec pause = {0, 50000L};
+    if (travd_shm_read(seg->base, seg->copy, seg->size) == 0) return 0;
+    nanosleep(&pause, NULL);
+  }
+  return -1;
+}
+
+static void count_states(const void* copy, uint32_t counts[4]) {
+  const travd_shm_header* header = (const travd_shm_header*)copy;
+  const travd_shm_cell* cells = travd_shm_cells(copy);
+  size_t n = (size_t)header->width_cells * header->height_cells, i;
+  counts[0] = counts[1] = counts[2] = counts[3] = 0;
+  for (i = 0; i < n; ++i) {
+    if (cells[i].state < 4) ++counts[cells[i].state];
+  }
+}
+
+static void print_header(const void* copy) {
+  const travd_shm_header* h = (const travd_shm_header*)copy;
+  uint32_t counts[4];
+  count_states(copy, counts);
+  printf("layout_version   %u (header %u B, cell %u B, total %llu B)\n", h->layout_version, h->header_size,
+         h->cell_size, (unsigned long long)h->total_size);
+  printf("map_sequence     %llu\n", (unsigned long long)h->map_sequence);
+  printf("degraded_bits    0x%08x%s\n", h->degraded_bits,
+         (h->degraded_bits & TRAVD_SHM_DEGRADED_WRITER_STOPPED) ? " (writer stopped)" : "");
+  printf("window           %u x %u cells of %.3f m, origin (%.3f, %.3f) m = cell (%d, %d)\n", h->width_cells,
+         h->height_cells, h->cell_m, h->origin_x_m, h->origin_y_m, h->origin_ix, h->origin_iy);
+  printf("robot            (%.3f, %.3f, %.3f) m, q xyzw (%.4f, %.4f, %.4f, %.4f)\n", h->robot_x_m, h->robot_y_m,
+         h->robot_z_m, h->robot_qx, h->robot_qy, h->robot_qz, h->robot_qw);
+  printf("capture_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->capture_time_ns, age_ms(h->capture_time_ns));
+  printf("publish_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->publish_time_ns, age_ms(h->publish_time_ns));
+  printf("writer_pid       %u\n", h->writer_pid);
+  printf("cells            unobserved %u, unknown %u, traversable %u, non-traversable %u%s\n", counts[0], counts[1],
+         counts[2], counts[3],
+         (counts[0] == h->count_unobserved && counts[1] == h->count_unknown && counts[2] == h->count_traversable &&
+          counts[3] == h->count_non_traversable)
+             ? ""
+             : " (header counts DISAGREE)");
+}
+
+/* Most cautious first: non-traversable, unknown, traversable, unobserved. */
+static int caution(uint8_t state) {
+  static const int rank[4] = {0, 2, 1, 3};
+  return state < 4 ? rank[state] : 3;
+}
+
+static void print_ascii(const void* copy) {
+  const travd_shm_header* h = (const travd_shm_header*)copy;
+  static const char glyph[4] = {' ', '?', '.', '#'};
+  const uint32_t max_columns = 80, max_rows = 40;
+  uint32_t step = 1, columns, rows, r, c;
+  long robot_column, robot_row;
+  while ((h->width_cells + step - 1) / step > max_columns || (h->height_cells + step - 1) / step > max_rows) ++step;
+  columns = (h->width_cells + step - 1) / step;
+  rows = (h->height_cells + step - 1) / step;
+  robot_column = (long)((h->robot_x_m - h->origin_x_m) / (h->cell_m * step));
+  robot_row = (long)((h->robot_y_m - h->origin_y_m) / (h->cell_m * step));
+  printf("+");
+  for (c = 0; c < columns; ++c) putchar('-');
+  printf("+  (1 char = %u x %u cells)\n", step, step);
+  for (r = rows; r-- > 0;) {
+    putchar('|');
+    for (c = 0; c < columns; ++c) {
+      uint8_t worst = TRAVD_SHM_STATE_UNOBSERVED;
+      uint32_t y, x;
+      for (y = r * step; y < (r + 1) * step && y < h->height_cells; ++y) {
+        for (x = c * step; x < (c + 1) * step && x < h->width_cells; ++x) {
+          uint8_t s = travd_shm_cell_at(copy, x, y).state;
+          if (caution(s) > caution(worst)) worst = s;
+        }
+      }
+      putchar((long)c == robot_column && (long)r == robot_row ? 'R' : glyph[worst < 4 ? worst : 0]);
+    }
+    printf("|\n");
+  }
+  printf("+");
+  for (c = 0; c < columns; ++c) putchar('-');
+  printf("+\n");
+}
+
+static int usage(void) {
+  fprintf(stderr, "usage: travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N]\n");
+  return 2;
+}
+
+int main(int argc, char** argv) {
+  const char* name = NULL;
+  int watch = 0, ascii = 0, i;
+  long interval_ms = 500;
+  segment seg;
+  for (i = 1; i < argc; ++i) {
+    if (strcmp(argv[i], "--once") == 0) {
+      watch = 0;
+    } else if (strcmp(argv[i], "--watch") == 0) {
+      watch = 1;
+    } else if (strcmp(argv[i], "--ascii") == 0) {
+      ascii = 1;
+    } else if (strcmp(argv[i], "--interval-ms") == 0 && i + 1 < argc) {
+      char* end = NULL;
+      interval_ms = strtol(argv[++i], &end, 10);
+      if (end == argv[i] || *end != '\0' || interval_ms < 1 || interval_ms > 60000) return usage();
+    } else if (argv[i][0] != '-' && name == NULL) {
+      name = argv[i];
+    } else {
+      return usage();
+    }
+  }
+  if (name == NULL) return usage();
+  if (open_segment(name, &seg, 0) != 0) return 1;
+
+  if (!watch) {
+    int status = 0;
+    if (snapshot(&seg) != 0) {
+      fprintf(stderr, "travd-shm-read: %s: no consistent copy (not a travd map of layout %u, or writer stuck)\n",
+              name, TRAVD_SHM_LAYOUT_VERSION);
+      status = 1;
+    } else {
+      print_header(seg.copy);
+      if (ascii) print_ascii(seg.copy);
+    }
+    close_segment(&seg);
+    return status;
+  }
+
+  signal(SIGINT, on_signal);
+  signal(SIGTERM, on_signal);
+  while (!g_stop) {
+    if (seg.base == NULL && open_segment(name, &seg, 1) != 0) {
+      printf("%s: waiting for the segment\n", name);
+    } else if (snapshot(&seg) != 0) {
+      printf("%s: no consistent copy\n", name);
+    } else {
+      const travd_shm_header* h = (const travd_shm_header*)seg.copy;
+      uint32_t counts[4];
+      count_states(seg.copy, counts);
+      printf("seq %llu  age %.1f ms  degraded 0x%08x  robot (%.2f, %.2f)  free %u  blocked %u  unknown %u  "
+             "unobserved %u\n",
+             (unsigned long long)h->map_sequence, age_ms(h->capture_time_ns), h->degraded_bits, h->robot_x_m,
+             h->robot_y_m, counts[TRAVD_SHM_STATE_TRAVERSABLE], counts[TRAVD_SHM_STATE_NON_TRAVERSABLE],
+             counts[TRAVD_SHM_STATE_UNKNOWN], counts[TRAVD_SHM_STATE_UNOBSERVED]);
+      if (ascii) print_ascii(seg.copy);
+      /* A stopped daemon's segment never changes again; a restarted one is a
+       * new segment under the same name. */
+      if (h->degraded_bits & TRAVD_SHM_DEGRADED_WRITER_STOPPED) close_segment(&seg);
+    }
+    fflush(stdout);
+    sleep_ms(interval_ms);
+  }
+  if (seg.base != NULL) close_segment(&seg);
+  return 0;
+}
