@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: a warnings-as-errors build with every test (unit,
 # end-to-end accuracy on simulated scenes, benchmark smoke runs), then the
-# unit and replay tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# unit and replay tests again under AddressSanitizer + UndefinedBehaviorSanitizer,
+# and the tests of threaded code under ThreadSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -21,3 +22,10 @@ cmake --build build/asan -j"$jobs"
 echo "== tests under ASan + UBSan"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan --output-on-failure -j"$jobs" -L "unit|replay"
+
+echo "== build (ThreadSanitizer: the tests of code that runs threads)"
+cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAVD_SANITIZE=thread -DTRAVD_WERROR=ON \
+  -DTRAVD_BUILD_BENCH=OFF >/dev/null
+cmake --build build/tsan -j"$jobs" --target test_kinect_source test_imu test_shm test_udp test_pipeline
+echo "== tests under ThreadSanitizer"
+TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan --output-on-failure -j"$jobs" -L "unit|kinect"

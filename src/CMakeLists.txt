@@ -1,6 +1,6 @@
 # Stage libraries, lowest first; each links only what sits below it.
 #   core <- normals, grid <- label <- fuse <- pipeline
-#   core <- io(png) ; fuse <- io(map files), shm ; io <- acquire ; core <- kinect
+#   core <- io(png) ; fuse <- io(map files), shm, udp ; io <- acquire ; core <- kinect
 #   all <- config <- app
 add_subdirectory(core)
 add_subdirectory(normals)
@@ -8,6 +8,7 @@ add_subdirectory(grid)
 add_subdirectory(label)
 add_subdirectory(fuse)
 add_subdirectory(shm)
+add_subdirectory(udp)
 add_subdirectory(io)
 add_subdirectory(acquire)
 add_subdirectory(kinect)
