@@ -1,4 +1,4 @@
-// Sparse grid: travd's radix-sorted columns against the paper's structure
+// Sparse grid: travd's hashed cells and counting-sorted columns against the paper's structure
 // (std::unordered_map of x-y key to std::map of z key), same points, same
 // per-cell mean point and mean normal.
 #include <benchmark/benchmark.h>
@@ -29,7 +29,7 @@ const Frame& frame(int width, int height) {
   return it->second;
 }
 
-void BM_GridRadix(benchmark::State& state) {
+void BM_GridTravd(benchmark::State& state) {
   const Frame& f = frame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   travd::SparseGrid grid(travd::GridConfig{0.04});
   grid.reserve(f.normals.points_m.size(), 300 * 300);
@@ -79,6 +79,6 @@ void BM_GridPaperUnorderedMapOfMap(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_GridRadix)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridTravd)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GridPaperUnorderedMapOfMap)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -35,10 +35,11 @@ FrameStats Engine::label_only(const DepthImage& depth, const CameraToMap& camera
     find_truncated_columns(normals_, camera_to_map, grid_.cell_m(), truncated_);
   }
   labeller_.label(grid_, camera_to_map.translation(), labels_, drops_, truncated_);
+  // Counted from the cells (thousands) rather than the pixels (hundreds of thousands).
   FrameStats stats;
-  for (std::size_t i = 0; i < normals_.points_m.size(); ++i) {
-    stats.valid_points += normals_.points_m[i].allFinite() ? 1u : 0u;
-    stats.valid_normals += normals_.normals[i].allFinite() ? 1u : 0u;
+  for (const GridCell& cell : grid_.cells()) {
+    stats.valid_points += cell.point_count;
+    stats.valid_normals += cell.normal_count;
   }
   stats.columns = labels_.columns.size();
   for (const ColumnLabel& c : labels_.columns) {

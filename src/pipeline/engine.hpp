@@ -27,7 +27,7 @@ struct EngineConfig {
 };
 
 struct FrameStats {
-  std::size_t valid_points = 0;
+  std::size_t valid_points = 0;   // points that went into the grid
   std::size_t valid_normals = 0;
   std::size_t columns = 0;
   std::size_t non_traversable_columns = 0;

@@ -8,48 +8,7 @@
 
 #include "normals/depth_scenes.hpp"
 #include "normals/normals.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-
-void* counted_alloc(std::size_t size, std::size_t alignment) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (size == 0) size = 1;
-  void* p = nullptr;
-  if (alignment <= alignof(std::max_align_t)) {
-    p = std::malloc(size);
-  } else {
-    p = std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
-  }
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-// Every replaceable form, so nothing pairs our free() with another allocator
-// (the array forms would forward here by default, but sanitizers replace them).
-void* operator new(std::size_t size) { return counted_alloc(size, alignof(std::max_align_t)); }
-void* operator new[](std::size_t size) { return counted_alloc(size, alignof(std::max_align_t)); }
-void* operator new(std::size_t size, std::align_val_t a) { return counted_alloc(size, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t size, std::align_val_t a) { return counted_alloc(size, static_cast<std::size_t>(a)); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return counted_alloc(size, alignof(std::max_align_t));
-  } catch (const std::bad_alloc&) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept { return operator new(size, tag); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+#include "support/counting_allocator.hpp"
 
 namespace travd {
 
@@ -60,18 +19,18 @@ TEST_CASE("normals: compute does not allocate after the first call", "[normals][
   const DepthImage second = scene.render(k, true, 0.02, 2);
   for (const NormalsPath path : {NormalsPath::kScalar, NormalsPath::kSimd}) {
     INFO((path == NormalsPath::kScalar ? "scalar" : "simd"));
-    const long before_construction = g_allocations.load();
+    const long before_construction = test::allocation_count();
     NormalEstimator estimator(NormalsConfig{}, k, path);
-    REQUIRE(g_allocations.load() > before_construction);  // the counter works
+    REQUIRE(test::allocation_count() > before_construction);  // the counter works
 
     NormalImage out;
     estimator.compute(first, out);
     const Eigen::Vector3f* points = out.points_m.data();
     const Eigen::Vector3f* normals = out.normals.data();
-    const long before = g_allocations.load();
+    const long before = test::allocation_count();
     estimator.compute(second, out);
     estimator.compute(first, out);
-    const long after = g_allocations.load();
+    const long after = test::allocation_count();
     CHECK(after == before);
     CHECK(out.points_m.data() == points);
     CHECK(out.normals.data() == normals);
@@ -79,9 +38,9 @@ TEST_CASE("normals: compute does not allocate after the first call", "[normals][
     // An output sized up front is never reallocated, not even on the first call.
     NormalImage presized;
     presized.resize(k.width_px, k.height_px);
-    const long before_presized = g_allocations.load();
+    const long before_presized = test::allocation_count();
     estimator.compute(second, presized);
-    CHECK(g_allocations.load() == before_presized);
+    CHECK(test::allocation_count() == before_presized);
   }
 }
 

@@ -1,25 +1,11 @@
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "pipeline/engine.hpp"
+#include "support/counting_allocator.hpp"
 #include "synthetic_scene.hpp"
 
-// Counts heap allocations in this test binary: the per-frame path must not
-// allocate once the engine is warm (the daemon's real-time stages rely on it).
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
+// The per-frame path must not allocate once the engine is warm: the daemon's
+// real-time stages rely on it.
 using travd::CellState;
 
 TEST_CASE("the engine labels a floor with a 15 cm box: floor safe, box edges not", "[pipeline]") {
@@ -49,7 +35,10 @@ TEST_CASE("the engine does not allocate per frame once warm", "[pipeline][alloc]
   const auto frame = travd::bench::make_synthetic_frame(640, 480);
   travd::Engine engine(travd::EngineConfig{}, frame.intrinsics);
   for (int i = 0; i < 3; ++i) engine.process(frame.depth, frame.camera_to_map);
-  const std::size_t before = g_allocations.load();
+  const long before = travd::test::allocation_count();
   for (int i = 0; i < 5; ++i) engine.process(frame.depth, frame.camera_to_map);
-  CHECK(g_allocations.load() - before == 0);
+  CHECK(travd::test::allocation_count() - before == 0);
+  // The counter itself works: a fresh engine allocates.
+  { travd::Engine another(travd::EngineConfig{}, frame.intrinsics); }
+  CHECK(travd::test::allocation_count() > before);
 }
