@@ -38,38 +38,38 @@ TEST_CASE("sim kinect: noise sigma is 1.425e-3 z^2 (within 10%) at 1, 2, 3 m", "
 }
 
 TEST_CASE("sim kinect: metres -> raw -> metres follows the disparity fit", "[sim][kinect]") {
-  CHECK(travd::kinect_raw_to_metres(0) == Approx(1.0 / 3.3309495161));
-  CHECK(travd::kinect_raw_to_metres(1000) == Approx(fit_depth_m(1000)));
+  CHECK(travd::kinect::raw_to_metres(0) == Approx(1.0 / 3.3309495161));
+  CHECK(travd::kinect::raw_to_metres(1000) == Approx(fit_depth_m(1000)));
   for (double z = 0.5; z <= 4.5; z += 0.0137) {
-    const int raw = travd::kinect_metres_to_raw(z);
+    const int raw = travd::kinect::metres_to_raw(z);
     REQUIRE(raw >= 0);
     REQUIRE(raw < 2047);
     // raw is the nearest integer of the fit's inverse...
     const double exact_raw = (1.0 / z - 3.3309495161) / -0.0030711016;
     CHECK(std::abs(raw - exact_raw) <= 0.5 + 1e-9);
     // ...and maps back through the fit, within half a quantisation step of z.
-    const double back = travd::kinect_raw_to_metres(raw);
+    const double back = travd::kinect::raw_to_metres(raw);
     CHECK(back == Approx(fit_depth_m(raw)).epsilon(1e-12));
     const double step_m = fit_depth_m(raw + 1) - fit_depth_m(raw);
     CHECK(std::abs(back - z) <= 0.5 * step_m + 1e-9);
   }
   // The step grows with z^2: about 3 mm at 1 m, about 5 cm at 4 m.
-  const int r1 = travd::kinect_metres_to_raw(1.0);
-  const int r4 = travd::kinect_metres_to_raw(4.0);
+  const int r1 = travd::kinect::metres_to_raw(1.0);
+  const int r4 = travd::kinect::metres_to_raw(4.0);
   CHECK(fit_depth_m(r1 + 1) - fit_depth_m(r1) == Approx(0.0030711016 * 1.0).epsilon(0.05));
   CHECK(fit_depth_m(r4 + 1) - fit_depth_m(r4) == Approx(0.0030711016 * 16.0).epsilon(0.05));
 }
 
 TEST_CASE("sim kinect: unrepresentable raw values and depths are invalid", "[sim][kinect]") {
-  CHECK(travd::kinect_raw_to_metres(-1) == 0.0);
-  CHECK(travd::kinect_raw_to_metres(2047) == 0.0);
-  CHECK(travd::kinect_raw_to_metres(1085) == 0.0);  // past the fit's pole
-  CHECK(travd::kinect_raw_to_metres(1084) > 100.0);
-  CHECK(travd::kinect_metres_to_raw(0.2) == -1);    // nearer than raw 0
-  CHECK(travd::kinect_metres_to_raw(0.0) == -1);
-  CHECK(travd::kinect_metres_to_raw(-1.0) == -1);
-  CHECK(travd::kinect_metres_to_raw(NAN) == -1);
-  const auto table = travd::kinect_depth_table(0.5, 4.5);
+  CHECK(travd::kinect::raw_to_metres(-1) == 0.0);
+  CHECK(travd::kinect::raw_to_metres(2047) == 0.0);
+  CHECK(travd::kinect::raw_to_metres(1085) == 0.0);  // past the fit's pole
+  CHECK(travd::kinect::raw_to_metres(1084) > 100.0);
+  CHECK(travd::kinect::metres_to_raw(0.2) == -1);    // nearer than raw 0
+  CHECK(travd::kinect::metres_to_raw(0.0) == -1);
+  CHECK(travd::kinect::metres_to_raw(-1.0) == -1);
+  CHECK(travd::kinect::metres_to_raw(NAN) == -1);
+  const auto table = travd::kinect::make_depth_table(0.5, 4.5);
   CHECK(table[1000] == Approx(fit_depth_m(1000)));
   CHECK(table[0] == 0.0f);  // 0.30 m, below the range
   CHECK(table[1070] == 0.0f);

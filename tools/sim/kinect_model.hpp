@@ -1,12 +1,8 @@
 // Kinect v1 depth model: the 11-bit raw disparity <-> metres conversion and the
 // sensor's error model used by the simulator.
 //
-// Raw disparity to depth (metres), the widely used fit for the Kinect v1:
-//   z = 1 / (raw * kKinectRawScale + kKinectRawOffset),   raw in [0, 2047)
-// (2047 is the driver's "no reading" value). The conversions are header-only
-// and depend on nothing else, so the daemon's Kinect acquisition can build its
-// 2048-entry lookup table from the same functions (they live in namespace
-// travd so that moving this part to src/acquire does not change call sites).
+// Raw disparity <-> depth uses the live Kinect source's own conversion
+// (src/kinect/kinect_depth.hpp), so simulated and live frames quantise alike.
 //
 // Sensor error model (travd::sim::KinectModel), applied per pixel to the
 // noise-free optical depth z (along the optical axis, not along the ray):
@@ -25,44 +21,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "kinect/kinect_depth.hpp"
 #include "sim/random.hpp"
-
-namespace travd {
-
-inline constexpr double kKinectRawScale = -0.0030711016;
-inline constexpr double kKinectRawOffset = 3.3309495161;
-inline constexpr int kKinectRawCount = 2047;  // valid raw values are 0 .. 2046
-
-// Depth in metres of a raw disparity; 0 when raw is outside [0, 2047) or has no
-// finite positive depth (raw >= 1085 lies beyond the fit's pole).
-inline double kinect_raw_to_metres(int raw) {
-  if (raw < 0 || raw >= kKinectRawCount) return 0.0;
-  const double inverse_depth = static_cast<double>(raw) * kKinectRawScale + kKinectRawOffset;
-  return inverse_depth > 0.0 ? 1.0 / inverse_depth : 0.0;
-}
-
-// Nearest raw disparity for a depth in metres; -1 when no raw value in
-// [0, 2047) represents it (non-positive, non-finite, or closer than raw 0).
-inline int kinect_metres_to_raw(double depth_m) {
-  if (!(depth_m > 0.0) || !std::isfinite(depth_m)) return -1;
-  const double raw = std::nearbyint((1.0 / depth_m - kKinectRawOffset) / kKinectRawScale);
-  if (raw < 0.0 || raw >= static_cast<double>(kKinectRawCount)) return -1;
-  return static_cast<int>(raw);
-}
-
-// The 2048-entry raw -> metres table (entry 2047 and unrepresentable raws are 0),
-// with entries outside [min_range_m, max_range_m] also set to 0.
-inline std::array<float, 2048> kinect_depth_table(double min_range_m, double max_range_m) {
-  std::array<float, 2048> table{};
-  for (int raw = 0; raw < 2048; ++raw) {
-    const double z = kinect_raw_to_metres(raw);
-    table[static_cast<std::size_t>(raw)] =
-        (z >= min_range_m && z <= max_range_m) ? static_cast<float>(z) : 0.0f;
-  }
-  return table;
-}
-
-}  // namespace travd
 
 namespace travd::sim {
 
@@ -99,7 +59,7 @@ class KinectModel {
 
   // Steps 3 and 4: quantised and range-gated depth, 0 when invalid.
   [[nodiscard]] double quantised_depth_m(double depth_m) const {
-    const double z = config_.quantise ? kinect_raw_to_metres(kinect_metres_to_raw(depth_m)) : depth_m;
+    const double z = config_.quantise ? kinect::raw_to_metres(kinect::metres_to_raw(depth_m)) : depth_m;
     return (z >= config_.min_range_m && z <= config_.max_range_m) ? z : 0.0;
   }
 
