@@ -1,0 +1,460 @@
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "status/status_server.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::random_device random;
+    path = fs::temp_directory_path() / ("travd_status_" + std::to_string(random()));
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    fs::remove_all(path, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
+
+// A test client with deadlines, so a broken server fails the test instead of hanging it.
+class Client {
+ public:
+  explicit Client(const std::string& path) {
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+    connected_ = ::connect(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0;
+  }
+  ~Client() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  [[nodiscard]] bool connected() const { return connected_; }
+  [[nodiscard]] int fd() const { return fd_; }
+
+  bool send_raw(const std::string& bytes) {
+    std::size_t sent = 0;
+    while (sent < bytes.size()) {
+      const ssize_t n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      sent += static_cast<std::size_t>(n);
+    }
+    return true;
+  }
+
+  // Next line, or nullopt on close/timeout.
+  std::optional<std::string> read_line(int timeout_ms = 2000) {
+    const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    for (;;) {
+      const std::size_t newline = buffer_.find('\n');
+      if (newline != std::string::npos) {
+        std::string line = buffer_.substr(0, newline);
+        buffer_.erase(0, newline + 1);
+        return line;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      if (left <= 0) return std::nullopt;
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left)) <= 0) return std::nullopt;
+      char chunk[65536];
+      const ssize_t n = ::read(fd_, chunk, sizeof(chunk));
+      if (n <= 0) {
+        closed_ = true;
+        return std::nullopt;
+      }
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+    }
+  }
+
+  std::optional<nlohmann::json> request(const nlohmann::json& req, int timeout_ms = 2000) {
+    if (!send_raw(req.dump() + "\n")) return std::nullopt;
+    const auto line = read_line(timeout_ms);
+    if (!line) return std::nullopt;
+    return nlohmann::json::parse(*line);
+  }
+
+  // True when the server closed the connection within the timeout (draining data).
+  bool closed_by_server(int timeout_ms = 2000) {
+    const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (!closed_ && Clock::now() < deadline) {
+      pollfd p{fd_, POLLIN, 0};
+      if (::poll(&p, 1, 50) <= 0) continue;
+      char chunk[65536];
+      const ssize_t n = ::read(fd_, chunk, sizeof(chunk));
+      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) closed_ = true;
+    }
+    return closed_;
+  }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+  bool closed_ = false;
+  std::string buffer_;
+};
+
+travd::StatusServerConfig config_in(const TempDir& dir) {
+  travd::StatusServerConfig config;
+  config.socket_path = (dir.path / "status.sock").string();
+  return config;
+}
+
+// A fake daemon status: frame count published by a "pipeline" thread through
+// PublishedSnapshot, exactly as the daemon is meant to.
+struct FakeDaemon {
+  travd::PublishedSnapshot<nlohmann::json> published;
+  void publish_frame(int frame, std::size_t padding_bytes = 0) {
+    published.publish(std::make_shared<const nlohmann::json>(
+        nlohmann::json{{"frames", frame}, {"padding", std::string(padding_bytes, 'x')}}));
+  }
+  travd::StatusServer::StatusProvider provider() {
+    return [this] {
+      const auto latest = published.latest();
+      return latest ? *latest : nlohmann::json::object();
+    };
+  }
+};
+
+}  // namespace
+
+TEST_CASE("status request returns the provider's document plus socket counters", "[status]") {
+  TempDir dir;
+  FakeDaemon daemon;
+  daemon.publish_frame(41);
+  travd::StatusServer server(config_in(dir));
+  server.set_status_provider(daemon.provider());
+  server.start();
+
+  Client client(server.config().socket_path);
+  REQUIRE(client.connected());
+  auto reply = client.request({{"cmd", "status"}});
+  REQUIRE(reply);
+  CHECK((*reply)["frames"] == 41);
+  REQUIRE(reply->contains("status_socket"));
+  CHECK((*reply)["status_socket"]["clients"] == 1);
+  CHECK((*reply)["status_socket"]["requests"] == 1);
+
+  daemon.publish_frame(42);
+  reply = client.request({{"cmd", "status"}});
+  REQUIRE(reply);
+  CHECK((*reply)["frames"] == 42);
+  CHECK((*reply)["status_socket"]["requests"] == 2);
+}
+
+TEST_CASE("config request returns the effective config text", "[status]") {
+  TempDir dir;
+  travd::StatusServer server(config_in(dir));
+  server.set_config_text("[grid]\ncell_m = 0.04\n");
+  server.start();
+  Client client(server.config().socket_path);
+  const auto reply = client.request({{"cmd", "config"}});
+  REQUIRE(reply);
+  CHECK((*reply)["config"] == "[grid]\ncell_m = 0.04\n");
+}
+
+TEST_CASE("invalid JSON and unknown commands get an error and the connection stays usable", "[status]") {
+  TempDir dir;
+  FakeDaemon daemon;
+  daemon.publish_frame(7);
+  travd::StatusServer server(config_in(dir));
+  server.set_status_provider(daemon.provider());
+  server.start();
+  Client client(server.config().socket_path);
+
+  REQUIRE(client.send_raw("{not json\n"));
+  auto line = client.read_line();
+  REQUIRE(line);
+  auto reply = nlohmann::json::parse(*line);
+  CHECK(reply.contains("error"));
+
+  reply = *client.request({{"cmd", "reboot"}});
+  REQUIRE(reply.contains("error"));
+  CHECK(reply["error"].get<std::string>().find("reboot") != std::string::npos);
+
+  reply = *client.request(nlohmann::json::array({1, 2}));
+  CHECK(reply.contains("error"));
+
+  reply = *client.request({{"cmd", "status"}});
+  CHECK(reply["frames"] == 7);
+  CHECK(reply["status_socket"]["errors"] == 3);
+  CHECK(server.counters().errors == 3);
+}
+
+TEST_CASE("25 concurrent clients all get answers", "[status]") {
+  TempDir dir;
+  FakeDaemon daemon;
+  daemon.publish_frame(3);
+  auto config = config_in(dir);
+  config.max_clients = 32;
+  travd::StatusServer server(config);
+  server.set_status_provider(daemon.provider());
+  server.start();
+
+  constexpr int kClients = 25;
+  std::atomic<int> answered{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kClients; ++i) {
+    threads.emplace_back([&] {
+      Client client(server.config().socket_path);
+      if (!client.connected()) return;
+      for (int k = 0; k < 4; ++k) {
+        const auto reply = client.request({{"cmd", "status"}});
+        if (!reply || (*reply)["frames"] != 3) return;
+      }
+      answered.fetch_add(1);
+    });
+  }
+  for (auto& t : threads) t.join();
+  CHECK(answered.load() == kClients);
+  CHECK(server.counters().requests == 4u * kClients);
+  CHECK(server.counters().clients_accepted == kClients);
+}
+
+TEST_CASE("a watching client that never reads does not stall others and is eventually disconnected",
+          "[status]") {
+  TempDir dir;
+  FakeDaemon daemon;
+  daemon.publish_frame(1, 16 * 1024);  // 16 KiB per update fills buffers fast
+  auto config = config_in(dir);
+  config.max_output_bytes = 64 * 1024;
+  config.min_watch_period_ms = 1;
+  config.max_consecutive_dropped_updates = 4;
+  travd::StatusServer server(config);
+  server.set_status_provider(daemon.provider());
+  server.start();
+
+  Client hog(config.socket_path);
+  int small_buffer = 4096;
+  ::setsockopt(hog.fd(), SOL_SOCKET, SO_RCVBUF, &small_buffer, sizeof(small_buffer));
+  REQUIRE(hog.send_raw(nlohmann::json{{"cmd", "watch"}, {"period_ms", 1}}.dump() + "\n"));
+
+  Client other(config.socket_path);
+  for (int i = 0; i < 10; ++i) {
+    const auto start = Clock::now();
+    const auto reply = other.request({{"cmd", "status"}}, 1000);
+    const auto elapsed = Clock::now() - start;
+    REQUIRE(reply);
+    CHECK(elapsed < std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  REQUIRE(hog.closed_by_server(3000));
+  const auto counters = server.counters();
+  CHECK(counters.dropped_updates >= 4u);
+  CHECK(counters.disconnected_slow_clients == 1u);
+  CHECK(other.request({{"cmd", "status"}}));
+}
+
+TEST_CASE("a watching client that reads gets periodic updates", "[status]") {
+  TempDir dir;
+  std::atomic<int> calls{0};
+  travd::StatusServer server(config_in(dir));
+  server.set_status_provider([&] { return nlohmann::json{{"call", calls.fetch_add(1)}}; });
+  server.start();
+  Client client(server.config().socket_path);
+  REQUIRE(client.send_raw(nlohmann::json{{"cmd", "watch"}, {"period_ms", 20}}.dump() + "\n"));
+  const auto start = Clock::now();
+  int previous = -1;
+  for (int i = 0; i < 5; ++i) {
+    const auto line = client.read_line(1000);
+    REQUIRE(line);
+    const int call = nlohmann::json::parse(*line)["call"].get<int>();
+    CHECK(call > previous);
+    previous = call;
+  }
+  const auto elapsed = Clock::now() - start;
+  CHECK(elapsed >= std::chrono::milliseconds(4 * 20 - 5));  // first update is immediate
+  CHECK(elapsed < std::chrono::milliseconds(1000));
+}
+
+TEST_CASE("an over-long request line gets an error and the connection is closed", "[status]") {
+  TempDir dir;
+  auto config = config_in(dir);
+  config.max_request_bytes = 1024;
+  travd::StatusServer server(config);
+  server.start();
+  Client client(config.socket_path);
+  REQUIRE(client.send_raw(std::string(4096, 'a')));  // no newline: the limit must trip anyway
+  const auto line = client.read_line();
+  REQUIRE(line);
+  CHECK(nlohmann::json::parse(*line)["error"] == "request line too long");
+  CHECK(client.closed_by_server());
+  CHECK(server.counters().disconnected_long_lines == 1u);
+
+  Client fine(config.socket_path);
+  const std::string at_limit = R"({"cmd":"config","pad":")" + std::string(900, 'p') + "\"}\n";
+  REQUIRE(fine.send_raw(at_limit));
+  const auto reply = fine.read_line();
+  REQUIRE(reply);
+  CHECK(nlohmann::json::parse(*reply).contains("config"));
+}
+
+TEST_CASE("connections over max_clients get an error line and are closed", "[status]") {
+  TempDir dir;
+  auto config = config_in(dir);
+  config.max_clients = 3;
+  travd::StatusServer server(config);
+  server.start();
+  std::vector<std::unique_ptr<Client>> clients;
+  for (int i = 0; i < 3; ++i) {
+    clients.push_back(std::make_unique<Client>(config.socket_path));
+    REQUIRE(clients.back()->request({{"cmd", "config"}}));  // makes sure it was accepted
+  }
+  Client extra(config.socket_path);
+  const auto line = extra.read_line();
+  REQUIRE(line);
+  CHECK(nlohmann::json::parse(*line)["error"] == "too many clients");
+  CHECK(extra.closed_by_server());
+  CHECK(server.counters().clients_refused == 1u);
+
+  clients.pop_back();  // frees a slot
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  Client later(config.socket_path);
+  CHECK(later.request({{"cmd", "config"}}));
+}
+
+TEST_CASE("socket file has the configured mode", "[status]") {
+  TempDir dir;
+  for (const unsigned mode : {0660u, 0600u}) {
+    auto config = config_in(dir);
+    config.socket_mode = mode;
+    travd::StatusServer server(config);
+    server.start();
+    struct stat info{};
+    REQUIRE(::lstat(config.socket_path.c_str(), &info) == 0);
+    CHECK(S_ISSOCK(info.st_mode));
+    CHECK((info.st_mode & 0777u) == mode);
+    server.stop();
+    CHECK_FALSE(fs::exists(config.socket_path));
+  }
+}
+
+TEST_CASE("a stale socket file is replaced", "[status]") {
+  TempDir dir;
+  const auto config = config_in(dir);
+  {
+    // Leave a bound socket file behind with nobody listening, as a crashed daemon does.
+    const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+    sockaddr_un address{};
+    address.sun_family = AF_UNIX;
+    std::memcpy(address.sun_path, config.socket_path.c_str(), config.socket_path.size() + 1);
+    REQUIRE(::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) == 0);
+    ::close(fd);
+  }
+  REQUIRE(fs::is_socket(config.socket_path));
+  travd::StatusServer server(config);
+  REQUIRE_NOTHROW(server.start());
+  Client client(config.socket_path);
+  CHECK(client.request({{"cmd", "config"}}));
+}
+
+TEST_CASE("a non-socket file at the path is refused with the path in the message", "[status]") {
+  TempDir dir;
+  const auto config = config_in(dir);
+  std::ofstream(config.socket_path) << "precious";
+  travd::StatusServer server(config);
+  CHECK_THROWS_WITH(server.start(), Catch::Contains(config.socket_path) && Catch::Contains("not a socket"));
+  CHECK_FALSE(server.running());
+  std::ifstream kept(config.socket_path);
+  std::string content;
+  kept >> content;
+  CHECK(content == "precious");
+}
+
+TEST_CASE("start errors name the path and the errno text", "[status]") {
+  TempDir dir;
+  auto config = config_in(dir);
+  config.socket_path = (dir.path / "missing_dir" / "status.sock").string();
+  travd::StatusServer server(config);
+  CHECK_THROWS_WITH(server.start(), Catch::Contains(config.socket_path) && Catch::Contains("errno"));
+}
+
+TEST_CASE("stop() returns quickly even with clients and watchers connected", "[status]") {
+  TempDir dir;
+  travd::StatusServer server(config_in(dir));
+  server.start();
+  Client idle(server.config().socket_path);
+  Client watcher(server.config().socket_path);
+  REQUIRE(watcher.send_raw(nlohmann::json{{"cmd", "watch"}, {"period_ms", 50000}}.dump() + "\n"));
+  REQUIRE(watcher.read_line());
+  const auto start = Clock::now();
+  server.stop();
+  CHECK(Clock::now() - start < std::chrono::milliseconds(100));
+  CHECK_FALSE(server.running());
+  CHECK(watcher.closed_by_server(500));
+}
+
+TEST_CASE("snapshot round trip carries every cell state", "[status]") {
+  TempDir dir;
+  travd::PublishedSnapshot<travd::CellStateSnapshot> published;
+  travd::StatusServer server(config_in(dir));
+  server.set_snapshot_provider([&]() -> std::optional<travd::CellStateSnapshot> {
+    const auto latest = published.latest();
+    if (!latest) return std::nullopt;
+    return *latest;
+  });
+  server.start();
+  Client client(server.config().socket_path);
+
+  auto reply = client.request({{"cmd", "snapshot"}});
+  REQUIRE(reply);
+  CHECK(reply->contains("error"));  // nothing published yet
+
+  travd::CellStateSnapshot snapshot;
+  snapshot.width_cells = 7;  // odd sizes exercise base64 padding
+  snapshot.height_cells = 5;
+  for (int i = 0; i < 35; ++i) snapshot.cell_states.push_back(static_cast<std::uint8_t>((i * 7 + i / 3) % 4));
+  snapshot.extra = {{"cell_m", 0.04}};
+  published.publish(std::make_shared<const travd::CellStateSnapshot>(snapshot));
+
+  reply = client.request({{"cmd", "snapshot"}});
+  REQUIRE(reply);
+  CHECK((*reply)["width"] == 7);
+  CHECK((*reply)["height"] == 5);
+  CHECK((*reply)["cell_m"] == 0.04);
+  const auto cells = travd::decode_base64((*reply)["cells"].get<std::string>());
+  REQUIRE(cells);
+  CHECK(*cells == snapshot.cell_states);
+}
+
+TEST_CASE("base64 matches RFC 4648 test vectors and rejects garbage", "[status]") {
+  const auto encode = [](const std::string& s) {
+    return travd::encode_base64(reinterpret_cast<const std::uint8_t*>(s.data()), s.size());
+  };
+  CHECK(encode("") == "");
+  CHECK(encode("f") == "Zg==");
+  CHECK(encode("fo") == "Zm8=");
+  CHECK(encode("foo") == "Zm9v");
+  CHECK(encode("foobar") == "Zm9vYmFy");
+  const auto decoded = travd::decode_base64("Zm9vYg==");
+  REQUIRE(decoded);
+  CHECK(std::string(decoded->begin(), decoded->end()) == "foob");
+  CHECK_FALSE(travd::decode_base64("Zm9"));
+  CHECK_FALSE(travd::decode_base64("Zm9*"));
+}

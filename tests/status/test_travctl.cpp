@@ -1,0 +1,78 @@
+// Runs the built travctl binary (path from TRAVCTL_PATH) against a server in this process.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <sys/wait.h>
+
+#include "status/status_server.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Run {
+  int exit_code;
+  std::string output;
+};
+
+Run run(const std::string& arguments, const fs::path& dir) {
+  const fs::path out = dir / "travctl.out";
+  const std::string command = std::string(TRAVCTL_PATH) + " " + arguments + " >" + out.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(out);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+          std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>())};
+}
+
+std::uint32_t big_endian_u32(const std::string& bytes, std::size_t offset) {
+  std::uint32_t value = 0;
+  for (std::size_t i = 0; i < 4; ++i) value = (value << 8) | static_cast<unsigned char>(bytes[offset + i]);
+  return value;
+}
+}  // namespace
+
+TEST_CASE("travctl status, snapshot and unreachable daemon", "[status][travctl]") {
+  std::random_device random;
+  const fs::path dir = fs::temp_directory_path() / ("travctl_" + std::to_string(random()));
+  fs::create_directories(dir);
+  travd::StatusServerConfig config;
+  config.socket_path = (dir / "status.sock").string();
+  travd::StatusServer server(config);
+  server.set_status_provider([] { return nlohmann::json{{"frames", 1234}}; });
+  server.set_snapshot_provider([]() -> std::optional<travd::CellStateSnapshot> {
+    travd::CellStateSnapshot s;
+    s.width_cells = 9;
+    s.height_cells = 4;
+    s.cell_states.assign(36, 2);
+    return s;
+  });
+  server.start();
+
+  const Run status = run("--socket " + config.socket_path + " status", dir);
+  CHECK(status.exit_code == 0);
+  const auto document = nlohmann::json::parse(status.output);
+  CHECK(document["frames"] == 1234);
+  CHECK(document.contains("status_socket"));
+  CHECK(status.output.find("\n  ") != std::string::npos);  // pretty-printed
+
+  const fs::path png = dir / "map.png";
+  const Run snapshot = run("--socket " + config.socket_path + " snapshot " + png.string(), dir);
+  CHECK(snapshot.exit_code == 0);
+  std::ifstream in(png, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(bytes.size() > 24);
+  CHECK(bytes.substr(1, 3) == "PNG");
+  CHECK(big_endian_u32(bytes, 16) == 9u);  // IHDR width
+  CHECK(big_endian_u32(bytes, 20) == 4u);  // IHDR height
+
+  server.stop();
+  const Run unreachable = run("--socket " + config.socket_path + " status", dir);
+  CHECK(unreachable.exit_code == 1);
+  CHECK(unreachable.output.find(config.socket_path) != std::string::npos);
+  std::error_code ignored;
+  fs::remove_all(dir, ignored);
+}
