@@ -1,10 +1,11 @@
 # Stage libraries, lowest first; each links only what sits below it.
 #   core <- normals, grid <- label <- fuse <- pipeline
 #   core <- io(png) ; fuse <- io(map files), shm, udp ; io <- acquire ; core <- kinect
-#   core <- service (systemd notify)
+#   core <- service (systemd notify), status (diagnostics socket)
 #   all <- config <- app
 add_subdirectory(core)
 add_subdirectory(service)
+add_subdirectory(status)
 add_subdirectory(normals)
 add_subdirectory(grid)
 add_subdirectory(label)

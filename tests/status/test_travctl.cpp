@@ -19,9 +19,9 @@ struct Run {
   std::string output;
 };
 
-Run run(const std::string& arguments, const fs::path& dir) {
+Run run(const std::string& arguments, const fs::path& dir, const std::string& prefix = "") {
   const fs::path out = dir / "travctl.out";
-  const std::string command = std::string(TRAVCTL_PATH) + " " + arguments + " >" + out.string() + " 2>&1";
+  const std::string command = prefix + std::string(TRAVCTL_PATH) + " " + arguments + " >" + out.string() + " 2>&1";
   const int status = std::system(command.c_str());
   std::ifstream in(out);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
@@ -68,6 +68,17 @@ TEST_CASE("travctl status, snapshot and unreachable daemon", "[status][travctl]"
   CHECK(bytes.substr(1, 3) == "PNG");
   CHECK(big_endian_u32(bytes, 16) == 9u);  // IHDR width
   CHECK(big_endian_u32(bytes, 20) == 4u);  // IHDR height
+
+  // watch never ends by itself; coreutils timeout ends it after a few updates.
+  const Run watch = run("--socket " + config.socket_path + " watch --period-ms 20", dir, "timeout 0.3 ");
+  std::size_t lines = 0;
+  for (std::size_t start = 0, end = watch.output.find('\n'); end != std::string::npos;
+       start = end + 1, end = watch.output.find('\n', start)) {
+    CHECK(nlohmann::json::parse(watch.output.substr(start, end - start))["frames"] == 1234);
+    ++lines;
+  }
+  CHECK(lines >= 5);  // 0.3 s at 20 ms; generous for a loaded machine
+  CHECK(lines <= 17);
 
   server.stop();
   const Run unreachable = run("--socket " + config.socket_path + " status", dir);
