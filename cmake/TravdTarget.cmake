@@ -15,6 +15,12 @@ if(TRAVD_SANITIZE)
   if(TRAVD_SANITIZE MATCHES "undefined")
     add_compile_options(-fno-sanitize-recover=undefined)
   endif()
+  if(TRAVD_SANITIZE MATCHES "thread")
+    # TSan does not model stand-alone fences; the shm seqlock needs one (a
+    # release fence after the odd sequence store, for weakly ordered CPUs).
+    # Its cross-process torn-read test is what checks that protocol.
+    add_compile_options(-Wno-tsan)
+  endif()
 endif()
 
 # travd_stage(NAME SOURCES... DEPS ...): a static library for one pipeline stage.

@@ -16,31 +16,8 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "support/counting_allocator.hpp"
 #include "udp/udp_map.hpp"
-
-// Counts heap allocations so a test can prove publish() makes none. Not under
-// AddressSanitizer, which owns operator new itself.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kCountsAllocations = false;
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}
-#else
-constexpr bool kCountsAllocations = true;
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#endif
 
 using travd::CellState;
 using travd::FuseConfig;
@@ -389,11 +366,11 @@ TEST_CASE("loopback: a published map arrives complete and equal to the window", 
   CHECK(count_mismatches(received, 12 - 60, -8 - 45) == 0);
 
   // After warm-up, publishing allocates nothing.
-  const std::uint64_t before = g_allocations.load();
+  const long before = travd::test::allocation_count();
   for (std::uint64_t sequence = 6; sequence < 9; ++sequence) {
     (void)sender.publish(map, Eigen::Vector2d(0.5, -0.3), 778, 0, sequence);
   }
-  if (kCountsAllocations) CHECK(g_allocations.load() == before);
+  CHECK(travd::test::allocation_count() == before);
   CHECK(sender.counters().updates_sent == 4);
 }
 
