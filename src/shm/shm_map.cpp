@@ -55,6 +55,20 @@ std::uint8_t probability_to_u8(double probability) {
   return static_cast<std::uint8_t>(std::lround(std::fmin(std::fmax(probability, 0.0), 1.0) * 255.0));
 }
 
+travd_shm_header fixed_header(std::size_t size_bytes, int width_cells, int height_cells) {
+  // The fields that do not change while the segment exists.
+  travd_shm_header header{};
+  header.magic = TRAVD_SHM_MAGIC;
+  header.layout_version = TRAVD_SHM_LAYOUT_VERSION;
+  header.header_size = TRAVD_SHM_HEADER_SIZE;
+  header.cell_size = TRAVD_SHM_CELL_SIZE;
+  header.total_size = size_bytes;
+  header.width_cells = static_cast<std::uint32_t>(width_cells);
+  header.height_cells = static_cast<std::uint32_t>(height_cells);
+  header.writer_pid = static_cast<std::uint32_t>(getpid());
+  return header;
+}
+
 }  // namespace
 
 ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_cells,
@@ -99,17 +113,9 @@ ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_
 
   // Fill the segment once so readers see a valid, empty window before the
   // first map: every cell unobserved, map_sequence 0.
-  travd_shm_header header{};
-  header.magic = TRAVD_SHM_MAGIC;
-  header.layout_version = TRAVD_SHM_LAYOUT_VERSION;
-  header.header_size = TRAVD_SHM_HEADER_SIZE;
-  header.cell_size = TRAVD_SHM_CELL_SIZE;
-  header.total_size = size_bytes_;
-  header.width_cells = static_cast<std::uint32_t>(width_cells_);
-  header.height_cells = static_cast<std::uint32_t>(height_cells_);
+  travd_shm_header header = fixed_header(size_bytes_, width_cells_, height_cells_);
   header.robot_qw = 1.0;
   header.count_unobserved = header.width_cells * header.height_cells;
-  header.writer_pid = static_cast<std::uint32_t>(getpid());
   begin_write();
   auto* words = static_cast<travd_shm_word*>(base_);
   const auto* header_words = reinterpret_cast<const travd_shm_word*>(&header);
@@ -174,15 +180,8 @@ void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, doub
   const auto origin_ix = static_cast<std::int32_t>(first_ix);
   const auto origin_iy = static_cast<std::int32_t>(first_iy);
 
-  travd_shm_header header{};
-  header.magic = TRAVD_SHM_MAGIC;
-  header.layout_version = TRAVD_SHM_LAYOUT_VERSION;
-  header.header_size = TRAVD_SHM_HEADER_SIZE;
-  header.cell_size = TRAVD_SHM_CELL_SIZE;
-  header.total_size = size_bytes_;
+  travd_shm_header header = fixed_header(size_bytes_, width_cells_, height_cells_);
   header.degraded_bits = degraded_bits;
-  header.width_cells = static_cast<std::uint32_t>(width_cells_);
-  header.height_cells = static_cast<std::uint32_t>(height_cells_);
   header.origin_ix = origin_ix;
   header.origin_iy = origin_iy;
   header.cell_m = cell_m;
@@ -197,7 +196,6 @@ void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, doub
   header.robot_qw = pose.orientation.w();
   header.capture_time_ns = capture_time_ns;
   header.map_sequence = map_sequence_ + 1;
-  header.writer_pid = static_cast<std::uint32_t>(getpid());
 
   // Cells are computed into the private staging buffer first, so the
   // seqlock's odd window covers only a word copy (tens of microseconds for
