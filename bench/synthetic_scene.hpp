@@ -1,10 +1,15 @@
 // A depth frame for benchmarks: a level floor 0.55 m below a camera pitched
-// down 20 degrees, with a 15 cm box and a ramp in view, by exact ray casting.
-// Benchmarks need realistic point counts and column layouts, not accuracy.
+// down 20 degrees, with a 15 cm box and a ramp in view, by exact ray casting,
+// optionally with Kinect-like noise and holes. Benchmarks need realistic point
+// counts and column layouts, not accuracy. The one scene generator of the
+// benchmarks (tests/pipeline uses it too); the normals tests keep their own
+// analytic scenes (tests/normals/depth_scenes.hpp).
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <random>
 
 #include "core/geometry.hpp"
 #include "core/types.hpp"
@@ -17,7 +22,18 @@ struct SyntheticFrame {
   CameraToMap camera_to_map;
 };
 
-inline SyntheticFrame make_synthetic_frame(int width_px, int height_px) {
+// Sensor imperfections for stages whose cost depends on them (the normals
+// stage treats missing pixels apart). The default is a clean frame.
+struct SensorNoise {
+  double sigma_m_at_1m = 0.0;  // Gaussian depth noise, sigma = sigma_m_at_1m * z^2
+  double hole_fraction = 0.0;  // share of valid pixels dropped to 0 (invalid)
+  std::uint32_t seed = 3;
+};
+
+inline SyntheticFrame make_synthetic_frame(int width_px, int height_px, const SensorNoise& noise = {}) {
+  const bool noisy = noise.sigma_m_at_1m > 0.0 || noise.hole_fraction > 0.0;
+  std::mt19937 rng(noise.seed);
+  const auto uniform = [&rng] { return (static_cast<double>(rng()) + 0.5) / 4294967296.0; };
   SyntheticFrame f;
   f.intrinsics = Intrinsics::kinect_default(width_px, height_px);
   f.depth.resize(width_px, height_px);
@@ -55,9 +71,16 @@ inline SyntheticFrame make_synthetic_frame(int width_px, int height_px) {
         hit = t0 <= t1;
       }
       if (hit) t_best = std::min(t_best, t0);
-      const double z = t_best * ray_cam.z();  // optical-axis depth
-      f.depth.depth_m[static_cast<std::size_t>(v * width_px + u)] =
-          (z > 0.5 && z < 4.5) ? static_cast<float>(z) : 0.0f;
+      double z = t_best * ray_cam.z();  // optical-axis depth
+      if (!(z > 0.5 && z < 4.5)) {
+        z = 0.0;
+      } else if (noisy) {
+        // Box-Muller; the clean frame draws nothing, so it does not depend on the seed.
+        const double gauss = std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
+        z += noise.sigma_m_at_1m * z * z * gauss;
+        if (uniform() < noise.hole_fraction) z = 0.0;
+      }
+      f.depth.depth_m[static_cast<std::size_t>(v * width_px + u)] = static_cast<float>(z);
     }
   }
   return f;

@@ -125,7 +125,10 @@ CanControllerDiagnostics query_can_controller(const std::string& interface_name)
 }
 
 CanImuReader::CanImuReader(const CanImuConfig& config)
-    : config_(config), decoder_(config.xsens), estimator_(config.gravity) {
+    : config_(config),
+      decoder_(config.xsens),
+      estimator_(config.gravity),
+      published_estimator_(estimator_) {
   const std::string& name = config_.interface_name;
   if (name.empty() || name.size() >= IFNAMSIZ) {
     throw InputError("CanImuConfig", "key 'interface_name': '" + name + "' is not a valid interface name (1.." +
@@ -241,6 +244,8 @@ CanImuReader::ReadOutcome CanImuReader::read_one() {
   }
   ++socket_counters_.frames_received;
   estimator_.update(decoder_.decode(to_frame(raw)), receive_time_s);
+  published_estimator_.back() = estimator_;
+  published_estimator_.publish();
   return ReadOutcome::kFrame;
 }
 
@@ -275,6 +280,8 @@ GravityEstimate CanImuReader::gravity(double now_s) const {
   const std::lock_guard lock(mutex_);
   return estimator_.estimate(now_s);
 }
+
+GravityEstimate CanImuReader::gravity_lock_free(double now_s) { return published_estimator_.latest().estimate(now_s); }
 
 CanImuStatus CanImuReader::status(double now_s) const {
   const std::lock_guard lock(mutex_);

@@ -28,6 +28,7 @@
 #include <system_error>
 
 #include "acquire/xsens_can.hpp"
+#include "core/triple_buffer.hpp"
 
 namespace travd {
 
@@ -144,6 +145,10 @@ class CanImuReader {
   void run(const std::stop_token& stop);
 
   [[nodiscard]] GravityEstimate gravity(double now_s) const;
+  // The same estimate for the ONE real-time consumer thread (the daemon's
+  // acquisition stage): no lock, no wait, no system call. The estimator state
+  // is handed over through a triple buffer after every frame.
+  [[nodiscard]] GravityEstimate gravity_lock_free(double now_s);
   [[nodiscard]] CanImuStatus status(double now_s) const;
   [[nodiscard]] CanControllerDiagnostics controller() const { return query_can_controller(config_.interface_name); }
   [[nodiscard]] const CanImuConfig& config() const { return config_; }
@@ -160,6 +165,7 @@ class CanImuReader {
   mutable std::mutex mutex_;  // guards everything below
   XsensCanDecoder decoder_;
   GravityEstimator estimator_;
+  TripleBuffer<GravityEstimator> published_estimator_;  // poller -> real-time consumer
   CanSocketCounters socket_counters_;
   CanErrorFrameCounters error_counters_;
 };

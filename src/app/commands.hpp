@@ -37,6 +37,12 @@ struct ScoreOptions {
 };
 int run_score(const ScoreOptions& options);
 
+struct RunOptions {
+  std::string config_path;
+};
+// The daemon: runs until SIGTERM/SIGINT (exit 0); start-up errors throw.
+int run_daemon(const RunOptions& options);
+
 // Parses "a,b,c" into exactly n finite numbers; throws InputError naming what.
 std::vector<double> parse_number_list(const std::string& text, std::size_t n, const std::string& what);
 

@@ -11,6 +11,10 @@ int main(int argc, char** argv) {
   CLI::App cli{"travd: which ground in front of the robot is safe to drive on"};
   cli.require_subcommand(1);
 
+  travd::app::RunOptions run;
+  auto* run_cmd = cli.add_subcommand("run", "Run the daemon: depth camera -> traversability map on shm, UDP, status");
+  run_cmd->add_option("--config", run.config_path, "TOML config (see config/robot.toml)")->required();
+
   travd::app::ReplayOptions replay;
   auto* replay_cmd = cli.add_subcommand("replay", "Fuse a recorded TUM-layout depth sequence into a map");
   replay_cmd->add_option("sequence", replay.sequence_dir, "Sequence directory (depth.txt, depth/*.png, ...)")
@@ -46,6 +50,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
+    if (*run_cmd) return travd::app::run_daemon(run);
     if (*replay_cmd) return travd::app::run_replay(replay);
     if (*label_cmd) return travd::app::run_label(label);
     if (*score_cmd) return travd::app::run_score(score);

@@ -60,9 +60,63 @@ struct Field {
   std::string_view key;
   FieldRef ref;
   Range range;            // numeric keys only; bool and string rows pass {}
-  std::string_view unit;  // "" when dimensionless
+  std::string_view unit;  // "" when dimensionless; "octal" for permission bits
   std::string_view doc;
+  std::string_view choices = {};  // string keys: "a|b|c" = one of these; "" = any
+  // string keys: returns "" when the value is usable, else why not.
+  std::string (*validate)(const std::string&) = nullptr;
 };
+
+// Parses a signed axis permutation ("z,-x,-y") into the rotation whose
+// column i is the camera direction of sensor axis i; returns "" or why not.
+std::string parse_axes(const std::string& text, Eigen::Matrix3d& rotation) {
+  rotation.setZero();
+  std::array<bool, 3> used{};
+  std::size_t column = 0;
+  std::size_t pos = 0;
+  const std::string why = "must be three signed axes such as \"x,y,z\" or \"z,-x,-y\", each of x, y, z once, got \"" +
+                          text + "\"";
+  while (pos <= text.size()) {
+    std::size_t end = text.find(',', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string token;
+    for (std::size_t i = pos; i < end; ++i) {
+      if (text[i] != ' ') token += text[i];
+    }
+    double sign = 1.0;
+    if (!token.empty() && (token[0] == '-' || token[0] == '+')) {
+      sign = token[0] == '-' ? -1.0 : 1.0;
+      token.erase(0, 1);
+    }
+    if (column >= 3 || token.size() != 1 || token[0] < 'x' || token[0] > 'z') return why;
+    const auto axis = static_cast<std::size_t>(token[0] - 'x');
+    if (used[axis]) return why;
+    used[axis] = true;
+    rotation(static_cast<Eigen::Index>(axis), static_cast<Eigen::Index>(column)) = sign;
+    ++column;
+    pos = end + 1;
+  }
+  if (column != 3) return why;
+  if (rotation.determinant() < 0.0) {
+    return "\"" + text + "\" is a reflection, not a rotation (flip the sign of one axis)";
+  }
+  return {};
+}
+
+std::string valid_axes(const std::string& value) {
+  Eigen::Matrix3d ignored;
+  return parse_axes(value, ignored);
+}
+
+std::string valid_shm_name(const std::string& value) {
+  // shm_open's portable form: one leading slash, no other, short enough for NAME_MAX.
+  if (value.size() < 2 || value.size() > 250 || value[0] != '/' || value.find('/', 1) != std::string::npos) {
+    return "must be '/name' (one leading slash, no other, 1..249 characters), got '" + value + "'";
+  }
+  return {};
+}
+
+std::string not_empty(const std::string& value) { return value.empty() ? "must not be empty" : std::string(); }
 
 // Binds a row to TravdConfig::table.key so the TOML key is the member name by
 // construction.
@@ -116,11 +170,95 @@ const std::array kFields = {
           "IMU gravity vs pose disagreement that gets a frame reported"},
     Field{TRAVD_CONFIG_KEY(replay, max_time_difference_s), closed(0.0, 1.0), "s",
           "largest depth-to-pose / depth-to-IMU timestamp gap still paired"},
+    Field{TRAVD_CONFIG_KEY(replay, sequence_dir), {}, "", "TUM-layout sequence the daemon replays (daemon.source = \"replay\")"},
+    Field{TRAVD_CONFIG_KEY(replay, pacing), {}, "", "realtime: frames at their recorded times; fast: as fast as the pipeline takes them",
+          "realtime|fast"},
+    Field{TRAVD_CONFIG_KEY(replay, loop), {}, "", "start the sequence over at its end instead of going quiet"},
+    // [daemon]
+    Field{TRAVD_CONFIG_KEY(daemon, source), {}, "", "where depth frames come from", "replay|kinect"},
+    Field{TRAVD_CONFIG_KEY(daemon, gravity), {}, "",
+          "where gravity comes from: the sequence's accelerometer, the CAN IMU, or the Kinect's accelerometer",
+          "replay|imu|kinect"},
+    Field{TRAVD_CONFIG_KEY(daemon, gravity_fallback), {}, "", "gravity used while the primary one is stale",
+          "none|kinect"},
+    Field{TRAVD_CONFIG_KEY(daemon, frame_pool_slots), closed(4, 64), "frames",
+          "depth frames in flight through the pipeline at most (allocated at start)"},
+    Field{TRAVD_CONFIG_KEY(daemon, input_stale_s), open_closed(0.0, 60.0), "s",
+          "no depth frame for this long flags the map degraded (input stale)"},
+    // [threads]
+    Field{TRAVD_CONFIG_KEY(threads, acquire_cpu), closed(-1, 1023), "cpu", "CPU of the acquisition thread (-1 = not pinned)"},
+    Field{TRAVD_CONFIG_KEY(threads, normals_cpu), closed(-1, 1023), "cpu", "CPU of the normals thread (-1 = not pinned)"},
+    Field{TRAVD_CONFIG_KEY(threads, label_cpu), closed(-1, 1023), "cpu", "CPU of the grid + labels thread (-1 = not pinned)"},
+    Field{TRAVD_CONFIG_KEY(threads, fuse_cpu), closed(-1, 1023), "cpu", "CPU of the fusion + publishing thread (-1 = not pinned)"},
+    Field{TRAVD_CONFIG_KEY(threads, acquire_fifo_priority), closed(0, 99), "", "SCHED_FIFO priority (0 = SCHED_OTHER)"},
+    Field{TRAVD_CONFIG_KEY(threads, normals_fifo_priority), closed(0, 99), "", "SCHED_FIFO priority (0 = SCHED_OTHER)"},
+    Field{TRAVD_CONFIG_KEY(threads, label_fifo_priority), closed(0, 99), "", "SCHED_FIFO priority (0 = SCHED_OTHER)"},
+    Field{TRAVD_CONFIG_KEY(threads, fuse_fifo_priority), closed(0, 99), "", "SCHED_FIFO priority (0 = SCHED_OTHER)"},
+    // [kinect]
+    Field{TRAVD_CONFIG_KEY(kinect, device_index), closed(0, 15), "", "libfreenect device number"},
+    Field{TRAVD_CONFIG_KEY(kinect, initial_backoff_s), open_closed(0.0, 3600.0), "s",
+          "first wait before reconnecting; <= max_backoff_s"},
+    Field{TRAVD_CONFIG_KEY(kinect, max_backoff_s), open_closed(0.0, 3600.0), "s", "longest wait between reconnect attempts"},
+    Field{TRAVD_CONFIG_KEY(kinect, stall_timeout_s), open_closed(0.0, 60.0), "s",
+          "streaming without a depth frame for this long counts as a lost device"},
+    Field{TRAVD_CONFIG_KEY(kinect, accel_period_s), open_closed(0.0, 60.0), "s", "accelerometer read interval"},
+    Field{TRAVD_CONFIG_KEY(kinect, accel_axes_in_camera), {}, "",
+          "camera-frame direction of accelerometer axes x,y,z (signed permutation)", "", valid_axes},
+    // [can]
+    Field{TRAVD_CONFIG_KEY(can, interface), {}, "", "SocketCAN interface of the IMU", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(can, stale_after_s), open_closed(0.0, 60.0), "s",
+          "no IMU gravity for this long: gravity stale, map degraded"},
+    Field{TRAVD_CONFIG_KEY(can, acceleration_id), closed(0, 0x7FF), "", "11-bit id of Acceleration (Xsens 0x034)"},
+    Field{TRAVD_CONFIG_KEY(can, quaternion_id), closed(0, 0x7FF), "", "11-bit id of Quaternion (Xsens 0x021)"},
+    Field{TRAVD_CONFIG_KEY(can, sample_time_id), closed(0, 0x7FF), "", "11-bit id of SampleTime (Xsens 0x005)"},
+    Field{TRAVD_CONFIG_KEY(can, status_word_id), closed(0, 0x7FF), "", "11-bit id of StatusWord (Xsens 0x011)"},
+    Field{TRAVD_CONFIG_KEY(can, acceleration_mps2_per_lsb), open_closed(0.0, 1.0), "m/s^2",
+          "acceleration scale (Xsens 2^-8)"},
+    Field{TRAVD_CONFIG_KEY(can, quaternion_per_lsb), open_closed(0.0, 1.0), "", "quaternion scale (Xsens 1/32767)"},
+    Field{TRAVD_CONFIG_KEY(can, imu_axes_in_camera), {}, "",
+          "camera-frame direction of IMU axes x,y,z (signed permutation)", "", valid_axes},
+    Field{TRAVD_CONFIG_KEY(can, acceleration_time_constant_s), open_closed(0.0, 60.0), "s",
+          "low-pass time constant of gravity from acceleration"},
+    Field{TRAVD_CONFIG_KEY(can, require_filter_valid), {}, "",
+          "ignore quaternions while the IMU's StatusWord says its filter is not valid"},
+    // [pose]
+    Field{TRAVD_CONFIG_KEY(pose, source), {}, "",
+          "camera pose: the replay's ground truth, base odometry over UDP, or none (gravity only)", "replay|udp|none"},
+    Field{TRAVD_CONFIG_KEY(pose, udp_listen_host), {}, "", "numeric address the odometry receiver binds", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(pose, udp_port), closed(1, 65535), "", "UDP port of the odometry receiver"},
+    Field{TRAVD_CONFIG_KEY(pose, max_interpolation_gap_s), closed(0.0, 10.0), "s",
+          "largest gap between two odometry samples still interpolated"},
+    Field{TRAVD_CONFIG_KEY(pose, max_extrapolation_s), closed(0.0, 10.0), "s",
+          "furthest a frame may lie beyond the newest odometry sample"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_x_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, forward"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_y_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, left"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_z_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, up"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_yaw_deg), closed(-180.0, 180.0), "deg",
+          "heading of the camera's horizontal forward relative to base x"},
+    // [shm]
+    Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
+    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", "", valid_shm_name},
+    Field{TRAVD_CONFIG_KEY(shm, width_cells), closed(1, 8192), "cells", "window width (x), centred on the camera"},
+    Field{TRAVD_CONFIG_KEY(shm, height_cells), closed(1, 8192), "cells", "window height (y)"},
+    Field{TRAVD_CONFIG_KEY(shm, mode), closed(0, 0777), "octal", "permission bits of the segment"},
+    // [udp]
+    Field{TRAVD_CONFIG_KEY(udp, enabled), {}, "", "send the map window as UDP datagrams"},
+    Field{TRAVD_CONFIG_KEY(udp, host), {}, "", "numeric IPv4/IPv6 address of the motor controller", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(udp, port), closed(1, 65535), "", "its UDP port"},
+    Field{TRAVD_CONFIG_KEY(udp, decimation), closed(1, 1000), "", "send every n-th map update"},
+    Field{TRAVD_CONFIG_KEY(udp, width_cells), closed(1, 4096), "cells", "window width (x), centred on the camera"},
+    Field{TRAVD_CONFIG_KEY(udp, height_cells), closed(1, 4096), "cells", "window height (y)"},
+    // [status]
+    Field{TRAVD_CONFIG_KEY(status, enabled), {}, "", "serve the diagnostics socket"},
+    Field{TRAVD_CONFIG_KEY(status, socket_path), {}, "", "path of the Unix stream socket", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(status, socket_mode), closed(0, 0777), "octal", "permission bits of the socket file"},
+    Field{TRAVD_CONFIG_KEY(status, max_clients), closed(1, 1024), "", "clients served at once"},
 };
 
 #undef TRAVD_CONFIG_KEY
 
-constexpr std::array<std::string_view, 5> kTables = {"normals", "grid", "label", "fuse", "replay"};
+constexpr std::array<std::string_view, 13> kTables = {"normals", "grid",  "label",  "fuse", "replay", "daemon", "threads",
+                                                       "kinect",  "can",   "pose",   "shm",  "udp",    "status"};
 
 // A relation between keys; violation() returns "" when it holds. The error is
 // reported at the first of keys that the file sets.
@@ -169,6 +307,34 @@ const std::array kRelations = {
                       ") must be > fuse.min_probability (" + format_number(c.fuse.min_probability) +
                       "), else no cell can become traversable";
              }},
+    Relation{{"kinect.initial_backoff_s", "kinect.max_backoff_s"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.kinect.initial_backoff_s <= c.kinect.max_backoff_s) return {};
+               return "kinect.initial_backoff_s (" + format_number(c.kinect.initial_backoff_s) +
+                      " s) must be <= kinect.max_backoff_s (" + format_number(c.kinect.max_backoff_s) + " s)";
+             }},
+    Relation{{"daemon.gravity", "daemon.source"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.daemon.gravity == "replay" && c.daemon.source != "replay") {
+                 return "daemon.gravity = \"replay\" needs daemon.source = \"replay\" (got \"" + c.daemon.source + "\")";
+               }
+               if (c.daemon.gravity == "kinect" && c.daemon.source != "kinect") {
+                 return "daemon.gravity = \"kinect\" needs daemon.source = \"kinect\" (got \"" + c.daemon.source + "\")";
+               }
+               return {};
+             }},
+    Relation{{"daemon.gravity_fallback", "daemon.source"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.daemon.gravity_fallback != "kinect" || c.daemon.source == "kinect") return {};
+               return "daemon.gravity_fallback = \"kinect\" needs daemon.source = \"kinect\" (got \"" +
+                      c.daemon.source + "\")";
+             }},
+    Relation{{"pose.source", "daemon.source"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.pose.source != "replay" || c.daemon.source == "replay") return {};
+               return "pose.source = \"replay\" needs daemon.source = \"replay\" (got \"" + c.daemon.source +
+                      "\"); use \"udp\" or \"none\" with a live camera";
+             }},
 };
 
 // ------------------------------------------------------------ formatting
@@ -181,6 +347,12 @@ std::string format_number(double value) {
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
   std::string text(buffer.data(), result.ptr);
   if (text.find_first_of(".e") == std::string::npos) text += ".0";
+  return text;
+}
+
+std::string format_octal(int value) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0o%o", static_cast<unsigned>(value));
   return text;
 }
 
@@ -296,6 +468,9 @@ class FieldSetter {
     }
     const std::int64_t value = i->get();
     if (!field_.range.contains(static_cast<double>(value))) {
+      if (field_.unit == "octal") {
+        fail("must be permission bits in [0o0, 0o777], got " + (value < 0 || value > 0xFFFF ? std::to_string(value) : format_octal(static_cast<int>(value))));
+      }
       fail("must be in " + format_range(field_.range, true) + unit_suffix() + ", got " + std::to_string(value));
     }
     ref(config_) = static_cast<int>(value);  // the range lies within int
@@ -310,11 +485,33 @@ class FieldSetter {
   void operator()(StringRef ref) const {
     const auto* s = node_.as_string();
     if (s == nullptr) fail("expected a string, got " + type_name(node_));
-    ref(config_) = s->get();
+    const std::string& value = s->get();
+    if (!field_.choices.empty() && !is_choice(value)) {
+      fail("must be one of " + choices_text() + ", got " + toml_string(value));
+    }
+    if (field_.validate != nullptr) {
+      if (const std::string why = field_.validate(value); !why.empty()) fail(why);
+    }
+    ref(config_) = value;
   }
 
  private:
+  [[nodiscard]] bool is_choice(std::string_view value) const {
+    std::string_view rest = field_.choices;
+    while (true) {
+      const auto bar = rest.find('|');
+      if (rest.substr(0, bar) == value) return true;
+      if (bar == std::string_view::npos) return false;
+      rest.remove_prefix(bar + 1);
+    }
+  }
+  [[nodiscard]] std::string choices_text() const {
+    std::string text = "\"";
+    for (const char c : field_.choices) text += c == '|' ? std::string("\", \"") : std::string(1, c);
+    return text + "\"";
+  }
   [[nodiscard]] std::string unit_suffix() const {
+    if (field_.unit == "octal") return {};
     return field_.unit.empty() ? std::string() : " " + std::string(field_.unit);
   }
   [[noreturn]] void fail(const std::string& message) const {
@@ -407,9 +604,15 @@ std::string to_toml(const TravdConfig& config) {
               default_value = format_number(ref(defaults));
               range = format_range(field.range, false);
             } else if constexpr (std::is_same_v<Ref, IntRef>) {
-              value = std::to_string(ref(effective));
-              default_value = std::to_string(ref(defaults));
-              range = format_range(field.range, true);
+              if (field.unit == "octal") {
+                value = format_octal(ref(effective));
+                default_value = format_octal(ref(defaults));
+                range = "[0o0, 0o777]";
+              } else {
+                value = std::to_string(ref(effective));
+                default_value = std::to_string(ref(defaults));
+                range = format_range(field.range, true);
+              }
             } else if constexpr (std::is_same_v<Ref, BoolRef>) {
               value = ref(effective) ? "true" : "false";
               default_value = ref(defaults) ? "true" : "false";
@@ -420,7 +623,12 @@ std::string to_toml(const TravdConfig& config) {
           },
           field.ref);
       out += "# " + std::string(field.doc) + ".\n# ";
-      if (!field.unit.empty()) out += "unit " + std::string(field.unit) + ", ";
+      if (!field.unit.empty() && field.unit != "octal") out += "unit " + std::string(field.unit) + ", ";
+      if (!field.choices.empty()) {
+        std::string choices(field.choices);
+        for (char& c : choices) c = c == '|' ? '/' : c;
+        out += "one of " + choices + ", ";
+      }
       if (!range.empty()) out += "range " + range + ", ";
       out += "default " + default_value + "\n" + std::string(field.key) + " = " + value + "\n";
     }
@@ -436,6 +644,12 @@ std::vector<std::string> config_keys() {
     }
   }
   return keys;
+}
+
+Eigen::Matrix3d rotation_from_axes(const std::string& axes, const std::string& what) {
+  Eigen::Matrix3d rotation;
+  if (const std::string why = parse_axes(axes, rotation); !why.empty()) throw InputError(what, why);
+  return rotation;
 }
 
 }  // namespace travd

@@ -5,9 +5,9 @@
 // silently ignored typo in a safety threshold is worse than a daemon that does
 // not start.
 //
-// File layout: tables [normals] [grid] [label] [fuse] [replay] whose keys are
-// the member names of NormalsConfig, GridConfig, LabelConfig, FuseConfig and
-// ReplayConfig. Every table and key is optional; what is absent keeps the
+// File layout: tables [normals] [grid] [label] [fuse] [replay] [daemon]
+// [threads] [kinect] [can] [pose] [shm] [udp] [status] whose keys are the
+// member names of the structs below (NormalsConfig ... StatusConfig). Every table and key is optional; what is absent keeps the
 // struct default. config/default.toml lists every key with unit, default and
 // range.
 //
@@ -16,6 +16,7 @@
 //   * unknown tables and keys            "FILE:LINE: key 'label.max_stpe_m': unknown key ..."
 //   * wrong value types (an integer is accepted for a float key, a float is
 //     refused for an integer key)        "FILE:LINE: key 'K': expected ..."
+//   * string keys outside their choices ("replay" | "kinect", ...)
 //   * values out of range, including the relations between keys
 //     (min_half_window_px <= max_half_window_px, min_depth_m < max_depth_m, ...)
 //   * an unreadable file                 "FILE: cannot open ..."
@@ -28,18 +29,120 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "fuse/traversability_map.hpp"
 #include "normals/normals.hpp"
 
 namespace travd {
 
-// Offline replay of recorded sequences.
+// Recorded TUM-layout sequences: `travd replay` and the daemon's replay source.
 struct ReplayConfig {
   // Frames whose accelerometer gravity and pose disagree by more than this are
   // reported (the pose or the IMU is wrong).
   double max_gravity_disagreement_deg = 3.0;
   // Largest depth-to-pose / depth-to-IMU timestamp gap still paired.
   double max_time_difference_s = 0.05;
+  // The daemon's replay source (daemon.source = "replay"); `travd replay`
+  // takes its sequence on the command line instead.
+  std::string sequence_dir;
+  std::string pacing = "realtime";  // "realtime": at the recorded rate; "fast": as fast as the pipeline takes
+  bool loop = false;                // start over at the end instead of going quiet (demos)
+};
+
+// The daemon as a whole: where depth and gravity come from.
+struct DaemonConfig {
+  std::string source = "replay";          // "replay" | "kinect"
+  std::string gravity = "replay";         // "replay" (the sequence's accelerometer) | "imu" (CAN) | "kinect"
+  std::string gravity_fallback = "none";  // "none" | "kinect": used while the primary gravity is stale
+  int frame_pool_slots = 8;               // depth frames in flight through the pipeline at most
+  double input_stale_s = 0.5;             // no depth frame for this long: the map is flagged degraded
+};
+
+// CPU placement of the pipeline threads. cpu -1 = not pinned; priority
+// 0 = SCHED_OTHER, 1..99 = SCHED_FIFO (needs CAP_SYS_NICE or RLIMIT_RTPRIO;
+// without it the daemon says so once and runs the thread normally).
+struct ThreadsConfig {
+  int acquire_cpu = -1;
+  int normals_cpu = -1;
+  int label_cpu = -1;
+  int fuse_cpu = -1;
+  int acquire_fifo_priority = 0;
+  int normals_fifo_priority = 0;
+  int label_fifo_priority = 0;
+  int fuse_fifo_priority = 0;
+};
+
+// Live Kinect v1 through libfreenect (daemon.source = "kinect").
+struct KinectConfig {
+  int device_index = 0;
+  double initial_backoff_s = 0.5;
+  double max_backoff_s = 8.0;
+  double stall_timeout_s = 2.0;
+  double accel_period_s = 0.1;
+  // Camera-frame direction of each accelerometer axis x, y, z, as a signed
+  // permutation ("x,y,z" = the same axes, "z,-x,-y" = accelerometer x is the
+  // camera's z, ...). The reading is specific force (+g up at rest).
+  std::string accel_axes_in_camera = "x,y,z";
+};
+
+// Xsens MTi IMU over SocketCAN (daemon.gravity = "imu").
+struct CanConfig {
+  std::string interface = "can0";
+  double stale_after_s = 0.5;
+  int acceleration_id = 0x034;
+  int quaternion_id = 0x021;
+  int sample_time_id = 0x005;
+  int status_word_id = 0x011;
+  double acceleration_mps2_per_lsb = 1.0 / 256.0;
+  double quaternion_per_lsb = 1.0 / 32767.0;
+  // Camera-frame direction of each IMU axis (signed permutation, see KinectConfig).
+  std::string imu_axes_in_camera = "x,y,z";
+  double acceleration_time_constant_s = 0.5;
+  bool require_filter_valid = true;
+};
+
+// Where the camera is: the replay's ground truth, odometry from the robot
+// base over UDP (include/travd/travd_odom.h), or nowhere (gravity only).
+struct PoseConfig {
+  std::string source = "replay";  // "replay" | "udp" | "none"
+  std::string udp_listen_host = "127.0.0.1";
+  int udp_port = 47300;
+  double max_interpolation_gap_s = 0.2;
+  double max_extrapolation_s = 0.1;
+  // Camera centre in the base frame (x forward, y left, z up) and the heading
+  // of its horizontal forward relative to base x.
+  double camera_x_m = 0.0;
+  double camera_y_m = 0.0;
+  double camera_z_m = 0.0;
+  double camera_yaw_deg = 0.0;
+};
+
+// POSIX shared-memory map for the motion controller (include/travd/travd_shm.h).
+struct ShmConfig {
+  bool enabled = true;
+  std::string name = "/travd_map";
+  int width_cells = 200;
+  int height_cells = 200;
+  int mode = 0640;
+};
+
+// UDP map for the motor controller (include/travd/travd_udp.h).
+struct UdpConfig {
+  bool enabled = false;
+  std::string host = "127.0.0.1";
+  int port = 47200;
+  int decimation = 1;  // send every n-th map update
+  int width_cells = 200;
+  int height_cells = 200;
+};
+
+// Field-diagnostics socket (src/status/status_server.hpp).
+struct StatusConfig {
+  bool enabled = true;
+  std::string socket_path = "/run/travd/status.sock";
+  int socket_mode = 0660;
+  int max_clients = 16;
 };
 
 struct TravdConfig {
@@ -48,6 +151,14 @@ struct TravdConfig {
   LabelConfig label;
   FuseConfig fuse;
   ReplayConfig replay;
+  DaemonConfig daemon;
+  ThreadsConfig threads;
+  KinectConfig kinect;
+  CanConfig can;
+  PoseConfig pose;
+  ShmConfig shm;
+  UdpConfig udp;
+  StatusConfig status;
 };
 
 // Reads and parses path; errors name path.
@@ -61,5 +172,10 @@ std::string to_toml(const TravdConfig& config);
 
 // Every accepted key as "table.key", in file order (for documentation checks).
 std::vector<std::string> config_keys();
+
+// The rotation a signed axis permutation such as "z,-x,-y" describes: column i
+// is the camera-frame direction of the sensor's axis i. Throws InputError
+// (file() = what) unless it names each of x, y, z exactly once.
+Eigen::Matrix3d rotation_from_axes(const std::string& axes, const std::string& what);
 
 }  // namespace travd

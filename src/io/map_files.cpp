@@ -98,25 +98,36 @@ void write_text_file(const std::string& path, const std::string& content) {
   if (!out) throw InputError(path, "write failed");
 }
 
-void render_rgb(const MapRaster& raster, std::vector<std::uint8_t>& rgb) {
+// Each cell becomes a square of pixels_per_cell^2 pixels (nearest neighbour,
+// so cell borders stay sharp): one line is drawn, then repeated.
+void render_rgb(const MapRaster& raster, int pixels_per_cell, std::vector<std::uint8_t>& rgb) {
   // Fig. 2 of the paper: green traversable, red non-traversable, yellow unknown;
   // dark grey marks cells never seen.
   static constexpr std::array<std::uint8_t, 3> kTraversableRgb{40, 170, 40};
   static constexpr std::array<std::uint8_t, 3> kNonTraversableRgb{210, 30, 30};
   static constexpr std::array<std::uint8_t, 3> kUnknownRgb{235, 215, 40};
   static constexpr std::array<std::uint8_t, 3> kUnobservedRgb{60, 60, 60};
-  rgb.resize(raster.cells.size() * 3);
-  for (std::size_t i = 0; i < raster.cells.size(); ++i) {
-    const CellState state = raster.state.empty() ? state_from_value(raster.cells[i])
-                                                 : static_cast<CellState>(raster.state[i]);
-    const std::array<std::uint8_t, 3>* colour = &kUnknownRgb;
-    switch (state) {
-      case CellState::kTraversable: colour = &kTraversableRgb; break;
-      case CellState::kNonTraversable: colour = &kNonTraversableRgb; break;
-      case CellState::kUnobserved: colour = &kUnobservedRgb; break;
-      case CellState::kUnknown: break;
+  const auto scale = static_cast<std::size_t>(pixels_per_cell);
+  const std::size_t row_bytes = static_cast<std::size_t>(raster.width_px) * scale * 3;
+  rgb.resize(row_bytes * static_cast<std::size_t>(raster.height_px) * scale);
+  auto out = rgb.begin();
+  for (int row = 0; row < raster.height_px; ++row) {
+    const auto first_line = out;
+    for (int column = 0; column < raster.width_px; ++column) {
+      const std::size_t i = raster.index(column, row);
+      const CellState state = raster.state.empty() ? state_from_value(raster.cells[i])
+                                                   : static_cast<CellState>(raster.state[i]);
+      const std::array<std::uint8_t, 3>* colour = &kUnknownRgb;
+      switch (state) {
+        case CellState::kTraversable: colour = &kTraversableRgb; break;
+        case CellState::kNonTraversable: colour = &kNonTraversableRgb; break;
+        case CellState::kUnobserved: colour = &kUnobservedRgb; break;
+        case CellState::kUnknown: break;
+      }
+      for (std::size_t k = 0; k < scale; ++k) out = std::copy(colour->begin(), colour->end(), out);
     }
-    std::copy(colour->begin(), colour->end(), rgb.begin() + static_cast<std::ptrdiff_t>(3 * i));
+    const auto end_of_line = first_line + static_cast<std::ptrdiff_t>(row_bytes);
+    for (std::size_t k = 1; k < scale; ++k) out = std::copy(first_line, end_of_line, out);
   }
 }
 
@@ -308,6 +319,11 @@ PgmImage read_pgm(const std::string& path) {
 
 }  // namespace
 
+int map_png_pixels_per_cell(int width_cells, int height_cells) {
+  const int long_side = std::max({width_cells, height_cells, 1});
+  return std::clamp((kMapPngMinLongSidePx + long_side - 1) / long_side, 1, kMapPngMaxPixelsPerCell);
+}
+
 MapRaster rasterize(const TraversabilityMap& map, int margin_cells) {
   if (margin_cells < 0) throw std::invalid_argument("rasterize: margin_cells must be >= 0");
   const MapBounds bounds = map.bounds();
@@ -369,10 +385,11 @@ void write_map(const MapRaster& raster, const std::string& out_dir, const std::s
   });
 
   const fs::path png_path = dir / (basename + ".png");
+  const int pixels_per_cell = map_png_pixels_per_cell(raster.width_px, raster.height_px);
   std::vector<std::uint8_t> rgb;
-  render_rgb(raster, rgb);
+  render_rgb(raster, pixels_per_cell, rgb);
   write_atomically(png_path, [&](const std::string& path) {
-    write_png_rgb8(path, raster.width_px, raster.height_px, rgb.data());
+    write_png_rgb8(path, raster.width_px * pixels_per_cell, raster.height_px * pixels_per_cell, rgb.data());
   });
 
   // Last, so a reader that finds the YAML also finds the image it names.

@@ -9,9 +9,12 @@
 //                  origin: [x, y, 0.0], negate: 0, occupied_thresh: 0.65,
 //                  free_thresh: 0.196
 //   basename.pgm   binary P5, maxval 255, one byte per cell (see MapRaster)
-//   basename.png   RGB rendering in the paper's Fig. 2 colours: green
-//                  traversable, red non-traversable, yellow unknown, dark grey
-//                  unobserved
+//   basename.png   RGB rendering for people, in the paper's Fig. 2 colours:
+//                  green traversable, red non-traversable, yellow unknown,
+//                  dark grey unobserved. Each cell is a square of
+//                  map_png_pixels_per_cell() pixels (nearest neighbour), as
+//                  one pixel per 4 cm cell is too small to look at; the
+//                  PGM + YAML pair is the machine-readable map.
 //
 // Contract: every file problem (cannot create, cannot write, malformed YAML,
 // malformed PGM) throws InputError naming the file (and the line, for YAML).
@@ -61,6 +64,14 @@ struct MapRaster {
 // map gives a (2 * margin) square (at least 1x1) of unobserved cells around
 // the world origin. margin_cells < 0 throws std::invalid_argument.
 MapRaster rasterize(const TraversabilityMap& map, int margin_cells = 2);
+
+// Scale of basename.png: the smallest whole number of pixels per cell that
+// makes its long side at least kMapPngMinLongSidePx, but at most
+// kMapPngMaxPixelsPerCell (a small map stays small) and at least 1 (a large
+// map stays one pixel per cell).
+inline constexpr int kMapPngMinLongSidePx = 800;
+inline constexpr int kMapPngMaxPixelsPerCell = 8;
+[[nodiscard]] int map_png_pixels_per_cell(int width_cells, int height_cells);
 
 // Writes basename.{yaml,pgm,png} into out_dir, creating it when missing.
 void write_map(const MapRaster& raster, const std::string& out_dir, const std::string& basename = "map");

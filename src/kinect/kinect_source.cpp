@@ -128,6 +128,7 @@ struct KinectSource::Impl {
     slot.frame.accel_mps2 = accel_mps2;
     slot.frame.accel_valid = accel_valid;
     ready_slots.push(index);  // cannot be full: it never holds more than the pool
+    if (frame_listener != nullptr) frame_listener(frame_listener_context);
   }
 
   // The driver's cached tilt state: refreshed by freenect_update_tilt_state on
@@ -245,6 +246,9 @@ struct KinectSource::Impl {
   SpscIndexRing free_slots;   // consumer -> acquisition thread
   SpscIndexRing ready_slots;  // acquisition thread -> consumer
 
+  KinectSource::FrameListener frame_listener = nullptr;  // set before start()
+  void* frame_listener_context = nullptr;
+
   // Acquisition thread state.
   freenect_context* context = nullptr;
   freenect_device* device = nullptr;
@@ -290,6 +294,12 @@ void KinectSource::start() {
   }
   impl_->stop_requested.store(false);
   impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
+}
+
+void KinectSource::set_frame_listener(FrameListener listener, void* context) {
+  if (impl_->thread.joinable()) throw std::logic_error("KinectSource::set_frame_listener: set it before start()");
+  impl_->frame_listener = listener;
+  impl_->frame_listener_context = context;
 }
 
 void KinectSource::stop() {

@@ -119,6 +119,11 @@ class KinectSource {
   // frame must be passed to release() exactly once, after which its depth
   // slot is reused.
   bool try_pop(KinectFrame& frame);
+  // Called on the acquisition thread right after each frame becomes poppable,
+  // so a consumer can sleep until then instead of polling. It must not block
+  // (e.g. ring a doorbell). Set before start(); nullptr = none.
+  using FrameListener = void (*)(void* context) noexcept;
+  void set_frame_listener(FrameListener listener, void* context);
   void release(const KinectFrame& frame);
 
   [[nodiscard]] KinectStatus status() const;

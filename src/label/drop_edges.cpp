@@ -4,6 +4,23 @@
 #include <cmath>
 
 namespace travd {
+namespace {
+
+// Sorts by column (ix, then iy) and keeps one entry per column: the first
+// under `preferred_first`, which orders the entries of one column.
+template <typename ColumnEntry, typename Preference>
+void keep_one_per_column(std::vector<ColumnEntry>& entries, Preference preferred_first) {
+  std::sort(entries.begin(), entries.end(), [&](const ColumnEntry& a, const ColumnEntry& b) {
+    if (a.ix != b.ix) return a.ix < b.ix;
+    if (a.iy != b.iy) return a.iy < b.iy;
+    return preferred_first(a, b);
+  });
+  entries.erase(std::unique(entries.begin(), entries.end(),
+                            [](const ColumnEntry& a, const ColumnEntry& b) { return a.ix == b.ix && a.iy == b.iy; }),
+                entries.end());
+}
+
+}  // namespace
 
 void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
                      double jump_m_at_1m, std::vector<DropEdge>& out) {
@@ -51,13 +68,8 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
       if (v + 1 < h) check(i + static_cast<std::size_t>(w));
     }
   }
-  // One edge per column, keeping the lowest far side (the worst case).
-  std::sort(out.begin(), out.end(), [](const DropEdge& a, const DropEdge& b) {
-    return a.ix != b.ix ? a.ix < b.ix : a.iy != b.iy ? a.iy < b.iy : a.low_z_m < b.low_z_m;
-  });
-  out.erase(std::unique(out.begin(), out.end(),
-                        [](const DropEdge& a, const DropEdge& b) { return a.ix == b.ix && a.iy == b.iy; }),
-            out.end());
+  // The lowest far side of a column is its worst case.
+  keep_one_per_column(out, [](const DropEdge& a, const DropEdge& b) { return a.low_z_m < b.low_z_m; });
 }
 
 void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m,
@@ -83,11 +95,7 @@ void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_
     add(0, v);
     add(w - 1, v);
   }
-  std::sort(out.begin(), out.end(),
-            [](const TruncatedColumn& a, const TruncatedColumn& b) { return a.ix != b.ix ? a.ix < b.ix : a.iy < b.iy; });
-  out.erase(std::unique(out.begin(), out.end(),
-                        [](const TruncatedColumn& a, const TruncatedColumn& b) { return a.ix == b.ix && a.iy == b.iy; }),
-            out.end());
+  keep_one_per_column(out, [](const TruncatedColumn&, const TruncatedColumn&) { return false; });
 }
 
 }  // namespace travd

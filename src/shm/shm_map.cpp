@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "fuse/cell_summary.hpp"
 #include "travd/travd_shm.h"
 
 namespace travd {
@@ -36,23 +37,18 @@ void store_word(travd_shm_word* words, std::size_t index, std::uint32_t value) {
   __atomic_store_n(&words[index], value, __ATOMIC_RELAXED);
 }
 
-std::uint32_t pack_cell(std::uint8_t state, std::uint8_t probability, std::int16_t height_mm) {
-  const travd_shm_cell cell{state, probability, height_mm};
+static_assert(static_cast<int>(CellState::kUnobserved) == TRAVD_SHM_STATE_UNOBSERVED &&
+              static_cast<int>(CellState::kUnknown) == TRAVD_SHM_STATE_UNKNOWN &&
+              static_cast<int>(CellState::kTraversable) == TRAVD_SHM_STATE_TRAVERSABLE &&
+              static_cast<int>(CellState::kNonTraversable) == TRAVD_SHM_STATE_NON_TRAVERSABLE);
+static_assert(kProbability255Prior == TRAVD_SHM_PROBABILITY_PRIOR && kHeightMmNone == TRAVD_SHM_HEIGHT_NONE);
+
+std::uint32_t pack_cell(const CellSummary& summary) {
+  const travd_shm_cell cell{static_cast<std::uint8_t>(summary.state), summary.p_non_traversable_255,
+                            summary.height_mm};
   std::uint32_t word = 0;
   std::memcpy(&word, &cell, sizeof word);
   return word;
-}
-
-std::int16_t height_to_mm(float height_m) {
-  const double mm = std::round(static_cast<double>(height_m) * 1000.0);
-  if (!std::isfinite(mm)) return TRAVD_SHM_HEIGHT_NONE;
-  // INT16_MIN is reserved for "no height", so the range is symmetric.
-  constexpr double kMaxMm = std::numeric_limits<std::int16_t>::max();
-  return static_cast<std::int16_t>(std::fmin(std::fmax(mm, -kMaxMm), kMaxMm));
-}
-
-std::uint8_t probability_to_u8(double probability) {
-  return static_cast<std::uint8_t>(std::lround(std::fmin(std::fmax(probability, 0.0), 1.0) * 255.0));
 }
 
 travd_shm_header fixed_header(std::size_t size_bytes, int width_cells, int height_cells) {
@@ -122,8 +118,7 @@ ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_
   for (std::size_t i = 0; i < kHeaderWords; ++i) {
     if (i != kSequenceWord) store_word(words, i, header_words[i]);
   }
-  const std::uint32_t unobserved =
-      pack_cell(TRAVD_SHM_STATE_UNOBSERVED, TRAVD_SHM_PROBABILITY_PRIOR, TRAVD_SHM_HEIGHT_NONE);
+  const std::uint32_t unobserved = pack_cell(CellSummary{});
   const std::size_t cells = static_cast<std::size_t>(width_cells_) * static_cast<std::size_t>(height_cells_);
   for (std::size_t i = 0; i < cells; ++i) store_word(words, kHeaderWords + i, unobserved);
   end_write();
@@ -203,22 +198,15 @@ void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, doub
   // have to retry.
   std::uint32_t counts[4] = {0, 0, 0, 0};
   std::size_t index = 0;
+  CellSummarizer summarize;
   for (std::int32_t row = 0; row < height_cells_; ++row) {
     const std::int32_t iy = origin_iy + row;
     for (std::int32_t column = 0; column < width_cells_; ++column, ++index) {
-      const MapCell* cell = map.find(origin_ix + column, iy);
-      const auto state = static_cast<std::uint8_t>(map.state_of(cell));
-      ++counts[state];
-      staging_[index] = cell == nullptr
-                            ? pack_cell(state, TRAVD_SHM_PROBABILITY_PRIOR, TRAVD_SHM_HEIGHT_NONE)
-                            : pack_cell(state, probability_to_u8(TraversabilityMap::probability(cell->log_odds)),
-                                        height_to_mm(cell->height_m));
+      const CellSummary summary = summarize(map, map.find(origin_ix + column, iy));
+      ++counts[static_cast<std::size_t>(summary.state)];
+      staging_[index] = pack_cell(summary);
     }
   }
-  static_assert(static_cast<int>(CellState::kUnobserved) == TRAVD_SHM_STATE_UNOBSERVED &&
-                static_cast<int>(CellState::kUnknown) == TRAVD_SHM_STATE_UNKNOWN &&
-                static_cast<int>(CellState::kTraversable) == TRAVD_SHM_STATE_TRAVERSABLE &&
-                static_cast<int>(CellState::kNonTraversable) == TRAVD_SHM_STATE_NON_TRAVERSABLE);
   header.count_unobserved = counts[TRAVD_SHM_STATE_UNOBSERVED];
   header.count_unknown = counts[TRAVD_SHM_STATE_UNKNOWN];
   header.count_traversable = counts[TRAVD_SHM_STATE_TRAVERSABLE];

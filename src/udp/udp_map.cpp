@@ -184,23 +184,11 @@ std::uint32_t datagram_crc(std::span<const std::uint8_t> datagram) {
   return crc32_finish(running);
 }
 
-namespace {
-std::uint8_t quantised_probability(float log_odds) {
-  return saturate<std::uint8_t>(255.0 * TraversabilityMap::probability(log_odds));
-}
-std::int16_t height_in_mm(float height_m) {
-  return std::clamp<std::int16_t>(saturate<std::int16_t>(1000.0 * static_cast<double>(height_m)), -32767, 32767);
-}
-}  // namespace
-
-WireCell wire_cell(const TraversabilityMap& map, const MapCell* cell) {
-  WireCell wire;
-  wire.state = map.state_of(cell);
-  if (cell == nullptr) return wire;
-  wire.p_non_traversable = quantised_probability(cell->log_odds);
-  wire.height_mm = height_in_mm(cell->height_m);
-  return wire;
-}
+static_assert(static_cast<int>(CellState::kUnobserved) == TRAVD_UDP_CELL_UNOBSERVED &&
+              static_cast<int>(CellState::kUnknown) == TRAVD_UDP_CELL_UNKNOWN &&
+              static_cast<int>(CellState::kTraversable) == TRAVD_UDP_CELL_TRAVERSABLE &&
+              static_cast<int>(CellState::kNonTraversable) == TRAVD_UDP_CELL_NON_TRAVERSABLE);
+static_assert(kProbability255Prior == TRAVD_UDP_PROBABILITY_PRIOR && kHeightMmNone == TRAVD_UDP_HEIGHT_NONE);
 
 WindowPlacement place_window(double cell_m, const Eigen::Vector2d& centre_m, std::uint16_t width_cells,
                              std::uint16_t height_cells) {
@@ -260,8 +248,7 @@ void MapDatagramEncoder::encode(const TraversabilityMap& map, const Update& upda
   header.degraded_bits = update.degraded_bits;
   header.stream_id = stream_id_;
 
-  float memo_log_odds = 0.0f;
-  std::uint8_t memo_probability = quantised_probability(memo_log_odds);
+  CellSummarizer summarize;
   for (std::size_t chunk = 0; chunk < datagram_sizes_.size(); ++chunk) {
     std::uint8_t* out = storage_.data() + chunk * kMaxDatagramBytes;
     const std::size_t first = chunk * kCellsPerDatagram;
@@ -276,21 +263,9 @@ void MapDatagramEncoder::encode(const TraversabilityMap& map, const Update& upda
     auto column = static_cast<std::int32_t>(first % width_cells_);
     auto row = static_cast<std::int32_t>(first / width_cells_);
     for (std::size_t i = 0; i < count; ++i, cell_out += kCellBytes) {
-      // Same as wire_cell(), but the exp() is skipped for runs of equal
-      // log-odds, which clamping makes common (settled cells sit at a bound).
-      const MapCell* cell = map.find(window.min_ix + column, window.min_iy + row);
-      WireCell wire;
-      wire.state = map.state_of(cell);
-      if (cell != nullptr) {
-        if (cell->log_odds != memo_log_odds) {
-          memo_log_odds = cell->log_odds;
-          memo_probability = quantised_probability(cell->log_odds);
-        }
-        wire.p_non_traversable = memo_probability;
-        wire.height_mm = height_in_mm(cell->height_m);
-      }
+      const WireCell wire = summarize(map, map.find(window.min_ix + column, window.min_iy + row));
       cell_out[0] = static_cast<std::uint8_t>(wire.state);
-      cell_out[1] = wire.p_non_traversable;
+      cell_out[1] = wire.p_non_traversable_255;
       store_u16(cell_out + 2, static_cast<std::uint16_t>(wire.height_mm));
       if (++column == width_cells_) {
         column = 0;
@@ -548,7 +523,7 @@ MapReassembler::Result MapReassembler::feed(std::span<const std::uint8_t> datagr
   WireCell* out = partial_.cells.data() + header.first_cell_index;
   for (std::size_t i = 0; i < cells.size(); i += kCellBytes, ++out) {
     out->state = static_cast<CellState>(cells[i]);
-    out->p_non_traversable = cells[i + 1];
+    out->p_non_traversable_255 = cells[i + 1];
     out->height_mm = static_cast<std::int16_t>(load_u16(&cells[i + 2]));
   }
   if (chunks_received_ < partial_.chunk_count) return Result::kAccepted;

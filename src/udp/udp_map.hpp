@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "fuse/cell_summary.hpp"
 #include "fuse/traversability_map.hpp"
 #include "travd/travd_udp.h"
 
@@ -74,16 +75,9 @@ void write_header(const DatagramHeader& header, std::span<std::uint8_t, kHeaderB
 // CRC of a whole datagram with its crc32 field taken as zero.
 [[nodiscard]] std::uint32_t datagram_crc(std::span<const std::uint8_t> datagram);
 
-// One cell as carried on the wire (travd_udp_cell, host order).
-struct WireCell {
-  CellState state = CellState::kUnobserved;
-  std::uint8_t p_non_traversable = TRAVD_UDP_PROBABILITY_PRIOR;
-  std::int16_t height_mm = TRAVD_UDP_HEIGHT_NONE;
-  friend bool operator==(const WireCell&, const WireCell&) = default;
-};
-
-// The wire form of one map cell (nullptr = never observed).
-[[nodiscard]] WireCell wire_cell(const TraversabilityMap& map, const MapCell* cell);
+// One cell as carried on the wire (travd_udp_cell, host order): the encoder
+// sends summarize_cell() of each map cell.
+using WireCell = CellSummary;
 
 // Where a robot-centred window sits in the map: window column c, row r is
 // map cell (min_ix + c, min_iy + r), with the centre's cell at (width / 2,

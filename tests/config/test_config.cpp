@@ -44,6 +44,8 @@ void check_defaults(const TravdConfig& c) {
   CHECK(c.fuse.min_range_m == d.fuse.min_range_m);
   CHECK(c.replay.max_gravity_disagreement_deg == d.replay.max_gravity_disagreement_deg);
   CHECK(c.replay.max_time_difference_s == d.replay.max_time_difference_s);
+  // Every other key, through the one writer that prints them all.
+  CHECK(travd::to_toml(c) == travd::to_toml(d));
 }
 
 }  // namespace
@@ -190,8 +192,8 @@ TEST_CASE("to_toml writes every key and reads back to the same values", "[config
   CHECK(back.fuse.unknown_band == 0.05);
   CHECK(back.replay.max_gravity_disagreement_deg == 1.0 / 3.0);
   CHECK(travd::to_toml(back) == text);
-  // 20 numeric keys plus the two label switches (detect_drops, distrust_truncated_columns).
-  CHECK(travd::config_keys().size() == 22);
+  // Engine: 20 numeric keys plus the two label switches; daemon tables: 57 more.
+  CHECK(travd::config_keys().size() == 79);
 }
 
 TEST_CASE("load_config names a missing file", "[config]") {
@@ -227,4 +229,79 @@ TEST_CASE("config/default.toml documents every key at its default", "[config]") 
     // Written out (not left to the default), with a comment above it.
     CHECK_THAT(text, Contains("\n" + name + " = "));
   }
+}
+
+TEST_CASE("daemon tables: values, choices, octal modes and hex ids", "[config]") {
+  const TravdConfig c = travd::parse_config(
+      "[daemon]\nsource = \"kinect\"\ngravity = \"imu\"\ngravity_fallback = \"kinect\"\nframe_pool_slots = 12\n"
+      "[threads]\nnormals_cpu = 1\nnormals_fifo_priority = 50\n"
+      "[can]\ninterface = \"vcan0\"\nquaternion_id = 0x022\nimu_axes_in_camera = \"z,-x,-y\"\n"
+      "[pose]\nsource = \"udp\"\nudp_port = 5000\ncamera_z_m = 0.4\n"
+      "[shm]\nname = \"/robot_map\"\nmode = 0o600\nwidth_cells = 256\n"
+      "[udp]\nenabled = true\nport = 6000\ndecimation = 3\n"
+      "[status]\nsocket_path = \"/tmp/s.sock\"\nsocket_mode = 0o600\n",
+      kSource);
+  CHECK(c.daemon.source == "kinect");
+  CHECK(c.daemon.gravity == "imu");
+  CHECK(c.daemon.gravity_fallback == "kinect");
+  CHECK(c.daemon.frame_pool_slots == 12);
+  CHECK(c.threads.normals_cpu == 1);
+  CHECK(c.threads.normals_fifo_priority == 50);
+  CHECK(c.threads.label_cpu == -1);
+  CHECK(c.can.interface == "vcan0");
+  CHECK(c.can.quaternion_id == 0x22);
+  CHECK(c.can.imu_axes_in_camera == "z,-x,-y");
+  CHECK(c.pose.source == "udp");
+  CHECK(c.pose.udp_port == 5000);
+  CHECK(c.pose.camera_z_m == 0.4);
+  CHECK(c.shm.name == "/robot_map");
+  CHECK(c.shm.mode == 0600);
+  CHECK(c.shm.width_cells == 256);
+  CHECK(c.udp.enabled);
+  CHECK(c.udp.port == 6000);
+  CHECK(c.udp.decimation == 3);
+  CHECK(c.status.socket_mode == 0600);
+  // Modes are written back in octal, and read back the same.
+  const std::string text = travd::to_toml(c);
+  CHECK_THAT(text, Contains("\nmode = 0o600\n"));
+  CHECK(travd::to_toml(travd::parse_config(text, "back.toml")) == text);
+}
+
+TEST_CASE("daemon tables refuse bad choices, names, axes and combinations", "[config]") {
+  CHECK_THAT(error_for("[daemon]\n\nsource = \"usb\"\n"),
+             StartsWith(prefix(3, "daemon.source")) && Contains("one of \"replay\", \"kinect\"") && Contains("\"usb\""));
+  CHECK_THAT(error_for("[pose]\nsource = 3\n"), StartsWith(prefix(2, "pose.source")) && Contains("expected a string"));
+  CHECK_THAT(error_for("[shm]\nname = \"travd_map\"\n"), StartsWith(prefix(2, "shm.name")) && Contains("'/name'"));
+  CHECK_THAT(error_for("[shm]\nname = \"/a/b\"\n"), StartsWith(prefix(2, "shm.name")));
+  CHECK_THAT(error_for("[shm]\nmode = 0o1777\n"),
+             StartsWith(prefix(2, "shm.mode")) && Contains("0o1777") && Contains("permission bits"));
+  CHECK_THAT(error_for("[can]\nacceleration_id = 0x800\n"), StartsWith(prefix(2, "can.acceleration_id")));
+  CHECK_THAT(error_for("[can]\nimu_axes_in_camera = \"x,x,z\"\n"),
+             StartsWith(prefix(2, "can.imu_axes_in_camera")) && Contains("each of x, y, z once"));
+  CHECK_THAT(error_for("[can]\nimu_axes_in_camera = \"x,y\"\n"), StartsWith(prefix(2, "can.imu_axes_in_camera")));
+  CHECK_THAT(error_for("[kinect]\naccel_axes_in_camera = \"-x,y,z\"\n"),
+             StartsWith(prefix(2, "kinect.accel_axes_in_camera")) && Contains("reflection"));
+  CHECK_THAT(error_for("[can]\ninterface = \"\"\n"), StartsWith(prefix(2, "can.interface")) && Contains("empty"));
+  CHECK_THAT(error_for("[threads]\nfuse_fifo_priority = 100\n"), StartsWith(prefix(2, "threads.fuse_fifo_priority")));
+  CHECK_THAT(error_for("[daemon]\nframe_pool_slots = 2\n"), StartsWith(prefix(2, "daemon.frame_pool_slots")));
+  // Relations: reported at the key the file sets.
+  CHECK_THAT(error_for("[daemon]\nsource = \"kinect\"\n"),
+             StartsWith(prefix(2, "daemon.source")) && Contains("daemon.gravity = \"replay\""));
+  CHECK_THAT(error_for("[daemon]\nsource = \"kinect\"\ngravity = \"kinect\"\n[pose]\nsource = \"replay\"\n"),
+             StartsWith(prefix(5, "pose.source")) && Contains("needs daemon.source = \"replay\""));
+  CHECK_THAT(error_for("[daemon]\ngravity_fallback = \"kinect\"\n"),
+             StartsWith(prefix(2, "daemon.gravity_fallback")));
+  CHECK_THAT(error_for("[kinect]\ninitial_backoff_s = 10\nmax_backoff_s = 5\n"),
+             StartsWith(prefix(2, "kinect.initial_backoff_s")));
+}
+
+TEST_CASE("rotation_from_axes builds the signed permutation", "[config]") {
+  const Eigen::Matrix3d r = travd::rotation_from_axes("z,-x,-y", "k");
+  // Sensor x (forward) is camera z; sensor y (left) is camera -x; sensor z (up) is camera -y.
+  CHECK(r * Eigen::Vector3d::UnitX() == Eigen::Vector3d::UnitZ());
+  CHECK(r * Eigen::Vector3d::UnitY() == -Eigen::Vector3d::UnitX());
+  CHECK(r * Eigen::Vector3d::UnitZ() == -Eigen::Vector3d::UnitY());
+  CHECK(travd::rotation_from_axes(" x, y ,z", "k") == Eigen::Matrix3d::Identity());
+  CHECK_THAT(input_error_message([] { (void)travd::rotation_from_axes("x,y,w", "can.imu_axes_in_camera"); }),
+             StartsWith("can.imu_axes_in_camera: "));
 }

@@ -1,1 +1,2 @@
-travd_test(core SOURCES test_geometry.cpp DEPS travd_core)
+find_package(Threads REQUIRED)
+travd_test(core SOURCES test_geometry.cpp test_triple_buffer.cpp DEPS travd_core Threads::Threads)

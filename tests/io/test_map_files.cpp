@@ -101,25 +101,67 @@ TEST_CASE("write_map writes the map_server YAML, a P5 PGM and a coloured PNG", "
                                      static_cast<char>(254), 0};
   CHECK(travd::test::read_file(out_dir + "/run1.pgm") == expected_pgm);
 
+  // 3 x 2 cells: 800 / 3 rounds up to 267 pixels per cell, capped at 8.
   const Rgb png = read_rgb_png(out_dir + "/run1.png");
-  REQUIRE(png.width == 3);
-  REQUIRE(png.height == 2);
+  REQUIRE(png.width == 24);
+  REQUIRE(png.height == 16);
   const auto traversable = pixel(png, 0, 0);
-  const auto non_traversable = pixel(png, 1, 0);
-  const auto unknown = pixel(png, 2, 0);
-  const auto unobserved = pixel(png, 0, 1);
+  const auto non_traversable = pixel(png, 8, 0);
+  const auto unknown = pixel(png, 16, 0);
+  const auto unobserved = pixel(png, 0, 8);
   // Green, red, yellow, dark grey: judged by which channels dominate.
   CHECK((traversable[1] > 2 * traversable[0] && traversable[1] > 2 * traversable[2]));
   CHECK((non_traversable[0] > 2 * non_traversable[1] && non_traversable[0] > 2 * non_traversable[2]));
   CHECK((unknown[0] > 150 && unknown[1] > 150 && unknown[2] < 100));
   CHECK((unobserved[0] == unobserved[1] && unobserved[1] == unobserved[2] && unobserved[0] < 100));
-  CHECK(pixel(png, 1, 1) == traversable);
-  CHECK(pixel(png, 2, 1) == non_traversable);
+  // Every pixel has the colour of the cell it lies in (nearest neighbour).
+  const std::array<std::array<std::array<int, 3>, 3>, 2> cell_colour{
+      {{traversable, non_traversable, unknown}, {unobserved, traversable, non_traversable}}};
+  std::size_t wrong_pixels = 0;
+  for (int y = 0; y < png.height; ++y) {
+    for (int x = 0; x < png.width; ++x) {
+      if (pixel(png, x, y) != cell_colour[static_cast<std::size_t>(y / 8)][static_cast<std::size_t>(x / 8)]) {
+        ++wrong_pixels;
+      }
+    }
+  }
+  CHECK(wrong_pixels == 0);
 
   // No temporary files are left behind.
   std::size_t files = 0;
   for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(out_dir)) ++files;
   CHECK(files == 3);
+}
+
+TEST_CASE("map.png has whole pixels per cell, a long side of 800 px or more, at most 8 per cell",
+          "[io][map_files]") {
+  CHECK(travd::map_png_pixels_per_cell(3, 2) == 8);       // cap: 24 x 16 px
+  CHECK(travd::map_png_pixels_per_cell(100, 40) == 8);    // 800 px exactly
+  CHECK(travd::map_png_pixels_per_cell(101, 40) == 8);    // ceil(800 / 101) = 8
+  CHECK(travd::map_png_pixels_per_cell(40, 150) == 6);    // ceil(800 / 150): 900 px tall
+  CHECK(travd::map_png_pixels_per_cell(400, 399) == 2);   // 800 px
+  CHECK(travd::map_png_pixels_per_cell(401, 10) == 2);    // 802 px
+  CHECK(travd::map_png_pixels_per_cell(800, 800) == 1);
+  CHECK(travd::map_png_pixels_per_cell(5000, 20) == 1);   // a large map stays 1 px per cell
+
+  // The written image follows it; the PGM stays one byte per cell.
+  TempDir tmp;
+  MapRaster r;
+  r.width_px = 150;
+  r.height_px = 1;
+  r.resolution_m = 0.04;
+  r.cells.assign(150, kFree);
+  r.cells[149] = kOcc;
+  travd::write_map(r, tmp.path().string(), "wide");
+  const Rgb png = read_rgb_png(tmp.file("wide.png"));
+  CHECK(png.width == 900);
+  CHECK(png.height == 6);
+  CHECK(pixel(png, 894, 5) == pixel(png, 899, 0));
+  CHECK(pixel(png, 894, 5) != pixel(png, 893, 5));  // the last cell starts at x = 149 * 6
+  const MapRaster back = travd::read_map(tmp.file("wide.yaml"));
+  CHECK(back.width_px == 150);
+  CHECK(back.height_px == 1);
+  CHECK(back.cells == r.cells);
 }
 
 TEST_CASE("read_map reads back what write_map wrote", "[io][map_files]") {

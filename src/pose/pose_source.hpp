@@ -1,0 +1,190 @@
+// Where each depth frame's camera pose comes from.
+//
+// Purpose: the map needs the camera's pose for every frame. PoseSource is what
+// the daemon's label thread asks, once per frame; the implementations are the
+// replay's ground truth, the robot base's odometry over UDP, and none (a robot
+// standing still, or a map in the camera's own gravity-aligned frame). A
+// built-in depth odometry can be added later as one more implementation.
+//
+// Contract:
+// - lookup() is called from ONE thread (the label thread), is noexcept, takes
+//   no lock and allocates nothing, so it may run on a SCHED_FIFO thread.
+// - It always answers. status kGood: use the pose. kUnreliable: a best guess
+//   (a held or stale pose, or tilt from an earlier frame); the daemon fuses
+//   or drops it by policy and reports "pose_unreliable" with the reason.
+//   kUnavailable: no pose can be formed at all; camera_to_map is the identity
+//   and the frame must not be fused.
+// - counters() may be called from any thread (atomics).
+// - start()/stop() bracket sources that own a thread (UDP); the others ignore
+//   them. The UDP source's constructor binds its socket and throws
+//   InputError "host:port: ..." on failure; start() throws std::system_error
+//   only if no thread can be created.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "core/types.hpp"
+#include "pose/camera_pose.hpp"
+#include "pose/pose_history.hpp"
+#include "pose/udp_odometry.hpp"
+
+namespace travd::pose {
+
+// What the label thread knows about a frame.
+struct PoseQuery {
+  double capture_time_s = 0.0;                // CLOCK_MONOTONIC (replay: the sequence's time line)
+  std::optional<Eigen::Vector3d> gravity_cam;  // camera frame, pointing down
+  std::optional<CameraToMap> ground_truth_camera_to_map;  // replay only
+};
+
+enum class PoseStatus : std::uint8_t { kGood, kUnreliable, kUnavailable };
+
+enum class PoseReason : std::uint8_t {
+  kNone,
+  kNoGroundTruth,       // replay frame without a ground-truth pose
+  kNoGravity,           // no usable gravity on this frame (tilt held, or none at all)
+  kOdometryEmpty,       // no odometry received yet
+  kOdometryTooOld,      // frame older than the odometry kept
+  kOdometryTooNew,      // odometry stopped or lags more than max_extrapolation_s
+  kOdometryGap,         // odometry samples around the frame too far apart
+  kOdometryContended,   // the odometry writer kept interrupting the read
+};
+inline constexpr std::size_t kPoseReasonCount = 8;
+[[nodiscard]] const char* to_string(PoseStatus status) noexcept;
+[[nodiscard]] const char* to_string(PoseReason reason) noexcept;
+
+struct PoseEstimate {
+  CameraToMap camera_to_map = CameraToMap::Identity();
+  PoseStatus status = PoseStatus::kUnavailable;
+  PoseReason reason = PoseReason::kNone;
+  [[nodiscard]] bool usable() const noexcept { return status != PoseStatus::kUnavailable; }
+};
+
+inline constexpr std::size_t kPoseFitCount = 7;
+
+struct PoseSourceCounters {
+  std::uint64_t lookups = 0;
+  std::uint64_t good = 0;
+  std::uint64_t unreliable = 0;
+  std::uint64_t unavailable = 0;
+  std::array<std::uint64_t, kPoseReasonCount> by_reason{};  // index = PoseReason
+  // UDP source only (has_odometry):
+  bool has_odometry = false;
+  std::array<std::uint64_t, kPoseFitCount> by_fit{};  // index = PoseFit, one per lookup
+  PoseHistoryCounters history;
+  OdometryReceiverCounters receiver;
+};
+
+class PoseSource {
+ public:
+  virtual ~PoseSource() = default;
+  PoseSource(const PoseSource&) = delete;
+  PoseSource& operator=(const PoseSource&) = delete;
+
+  [[nodiscard]] virtual const char* name() const noexcept = 0;
+  virtual void start() {}
+  virtual void stop() noexcept {}
+  [[nodiscard]] virtual PoseEstimate lookup(const PoseQuery& query) noexcept = 0;
+  [[nodiscard]] virtual PoseSourceCounters counters() const noexcept;
+
+ protected:
+  PoseSource() = default;
+  // Counts an answer and hands it back, so every lookup path is counted once.
+  PoseEstimate record(const PoseEstimate& estimate) noexcept;
+
+  // The tilt of the newest frame that had usable gravity: frames without
+  // gravity (an IMU hiccup) keep it and are flagged unreliable.
+  struct Level {
+    const Eigen::Matrix3d* level_from_camera = nullptr;  // nullptr: never had gravity
+    bool fresh = false;                                  // from this frame
+  };
+  Level level_for(const std::optional<Eigen::Vector3d>& gravity_cam) noexcept;
+
+ private:
+  std::atomic<std::uint64_t> lookups_{0}, good_{0}, unreliable_{0}, unavailable_{0};
+  std::array<std::atomic<std::uint64_t>, kPoseReasonCount> by_reason_{};
+  bool have_level_ = false;
+  Eigen::Matrix3d level_from_camera_ = Eigen::Matrix3d::Identity();
+};
+
+// The replay's ground truth, used as is. A frame without it is unreliable:
+// the last ground-truth position and heading are held, with this frame's
+// tilt when it has gravity.
+class ReplayPoseSource final : public PoseSource {
+ public:
+  [[nodiscard]] const char* name() const noexcept override { return "replay"; }
+  [[nodiscard]] PoseEstimate lookup(const PoseQuery& query) noexcept override;
+
+ private:
+  bool have_last_ = false;
+  CameraToMap last_ = CameraToMap::Identity();
+};
+
+// Camera at the origin, map = the camera's gravity-aligned frame (x = the
+// camera's horizontal forward, which for a camera that never turns is the
+// first frame's heading). Needs gravity.
+class NoPoseSource final : public PoseSource {
+ public:
+  [[nodiscard]] const char* name() const noexcept override { return "none"; }
+  [[nodiscard]] PoseEstimate lookup(const PoseQuery& query) noexcept override;
+};
+
+struct UdpOdometryPoseSourceConfig {
+  UdpOdometryConfig receiver;
+  PoseHistoryConfig history;
+  CameraMount mount;
+};
+
+// Gravity for the tilt, the base's odometry (interpolated to the frame time)
+// for position and heading, the mount in between (camera_pose.hpp).
+// Odometry extrapolated within max_extrapolation_s is kGood (a frame is
+// usually newer than the last odometry sample by up to one odometry period);
+// counters().by_fit shows how often that happens. Outside the limits the
+// nearest odometry sample is held and the answer is kUnreliable with the
+// reason; with no odometry or no gravity ever, kUnavailable.
+class UdpOdometryPoseSource final : public PoseSource {
+ public:
+  explicit UdpOdometryPoseSource(const UdpOdometryPoseSourceConfig& config);
+  ~UdpOdometryPoseSource() override;
+
+  [[nodiscard]] const char* name() const noexcept override { return "udp"; }
+  void start() override { receiver_.start(); }
+  void stop() noexcept override { receiver_.stop(); }
+  [[nodiscard]] PoseEstimate lookup(const PoseQuery& query) noexcept override;
+  [[nodiscard]] PoseSourceCounters counters() const noexcept override;
+
+  [[nodiscard]] const UdpOdometryReceiver& receiver() const noexcept { return receiver_; }
+  [[nodiscard]] const PoseHistory& history() const noexcept { return history_; }
+
+ private:
+  CameraMount mount_;
+  PoseHistory history_;
+  UdpOdometryReceiver receiver_;
+  std::array<std::atomic<std::uint64_t>, kPoseFitCount> by_fit_{};
+};
+
+// The [pose] config table (docs: daemon-spec.md), in one typed struct.
+enum class PoseSourceKind : std::uint8_t { kReplay, kUdp, kNone };
+[[nodiscard]] std::optional<PoseSourceKind> parse_pose_source_kind(std::string_view text) noexcept;
+[[nodiscard]] const char* to_string(PoseSourceKind kind) noexcept;
+
+struct PoseConfig {
+  PoseSourceKind source = PoseSourceKind::kReplay;
+  std::string udp_listen_host = "127.0.0.1";
+  std::uint16_t udp_port = TRAVD_ODOM_DEFAULT_PORT;
+  double max_interpolation_gap_s = 0.2;
+  double max_extrapolation_s = 0.1;
+  CameraMount mount;
+};
+
+// Builds the configured source (not started). Throws InputError for the UDP
+// source's socket, std::invalid_argument for impossible history limits.
+[[nodiscard]] std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config);
+
+}  // namespace travd::pose
