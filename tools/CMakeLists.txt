@@ -6,3 +6,14 @@ add_subdirectory(travctl)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/travd-odom-send/CMakeLists.txt)
   add_subdirectory(travd-odom-send)
 endif()
+
+# `cmake --install BUILD` (scripts/install.sh): the daemon and the tools the
+# robot's operators use, plus the public C headers controllers compile against.
+include(GNUInstallDirs)
+foreach(tool travctl travd-shm-read travd-udp-recv travd-odom-send canimu_send)
+  if(TARGET ${tool})
+    install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endforeach()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/travd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.h")

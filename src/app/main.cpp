@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "app/commands.hpp"
+#include "config/config.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,12 @@ int main(int argc, char** argv) {
   travd::app::RunOptions run;
   auto* run_cmd = cli.add_subcommand("run", "Run the daemon: depth camera -> traversability map on shm, UDP, status");
   run_cmd->add_option("--config", run.config_path, "TOML config (see config/robot.toml)")->required();
+
+  std::string check_path;
+  bool print_effective = false;
+  auto* check_cmd = cli.add_subcommand("check-config", "Load a config strictly and report the first problem (exit 2)");
+  check_cmd->add_option("--config", check_path, "TOML config")->required();
+  check_cmd->add_flag("--print", print_effective, "Print the effective configuration, every key commented");
 
   travd::app::ReplayOptions replay;
   auto* replay_cmd = cli.add_subcommand("replay", "Fuse a recorded TUM-layout depth sequence into a map");
@@ -51,6 +58,12 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run_cmd) return travd::app::run_daemon(run);
+    if (*check_cmd) {
+      const travd::TravdConfig config = travd::load_config(check_path);
+      if (print_effective) std::fputs(travd::to_toml(config).c_str(), stdout);
+      std::fprintf(stderr, "travd: %s: ok\n", check_path.c_str());
+      return 0;
+    }
     if (*replay_cmd) return travd::app::run_replay(replay);
     if (*label_cmd) return travd::app::run_label(label);
     if (*score_cmd) return travd::app::run_score(score);

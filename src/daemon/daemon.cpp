@@ -179,7 +179,7 @@ const char* to_string(GravitySource source) {
 // ------------------------------------------------------------ state
 
 struct Daemon::Impl {
-  Impl(const TravdConfig& c, std::string text);
+  Impl(const TravdConfig& c, std::string text, std::unique_ptr<DepthSource> depth_source);
 
   // Stage loops.
   void acquire_loop();
@@ -331,10 +331,10 @@ NormalEstimator make_normal_estimator(const TravdConfig& config, const Intrinsic
 
 }  // namespace
 
-Daemon::Impl::Impl(const TravdConfig& c, std::string text)
+Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<DepthSource> depth_source)
     : config(c),
       config_text(std::move(text)),
-      source(checked_source(c)),
+      source(depth_source ? std::move(depth_source) : checked_source(c)),
       intrinsics(source->intrinsics()),
       pool(static_cast<std::size_t>(c.daemon.frame_pool_slots), intrinsics, max_columns_for(c)),
       normal_estimator(make_normal_estimator(c, intrinsics)),
@@ -867,7 +867,10 @@ std::size_t FramePool::in_flight() const {
 // ------------------------------------------------------------ Daemon
 
 Daemon::Daemon(const TravdConfig& config, std::string config_text)
-    : impl_(std::make_unique<Impl>(config, std::move(config_text))) {}
+    : impl_(std::make_unique<Impl>(config, std::move(config_text), nullptr)) {}
+
+Daemon::Daemon(const TravdConfig& config, std::string config_text, std::unique_ptr<DepthSource> source)
+    : impl_(std::make_unique<Impl>(config, std::move(config_text), std::move(source))) {}
 
 Daemon::~Daemon() { stop(); }
 

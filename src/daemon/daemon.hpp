@@ -39,6 +39,8 @@
 
 namespace travd::daemon {
 
+class DepthSource;  // daemon/depth_source.hpp
+
 struct HousekeepingResult {
   bool first_map_published = false;  // at least one map is out on every output
   bool progress = false;  // every stage thread has run its loop since the previous call
@@ -50,6 +52,9 @@ class Daemon {
  public:
   // config_text: the effective config, served by {"cmd":"config"}.
   Daemon(const TravdConfig& config, std::string config_text);
+  // The same with a depth source built by the caller (tests, tools); config's
+  // [daemon] source is then ignored.
+  Daemon(const TravdConfig& config, std::string config_text, std::unique_ptr<DepthSource> source);
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;

@@ -70,6 +70,23 @@ for cfg in "$config_dir"/*.toml; do
   expect "shipped config $(basename "$cfg")" 0 "replay: 12 frames" -- "$travd" replay "$work/seq" --out "$work/cfg_out" --config "$cfg" --quiet
 done
 
+for cfg in "$config_dir"/*.toml; do
+  expect "check-config $(basename "$cfg")" 0 "$(basename "$cfg"): ok" -- "$travd" check-config --config "$cfg"
+done
+expect "check-config names file:line" 2 "typo.toml:3.*max_stepp_m" -- "$travd" check-config --config "$work/typo.toml"
+expect "check-config --print reads back" 0 "max_step_m = 0.1" -- "$travd" check-config --config "$config_dir/robot.toml" --print
+
+# `travd run` start-up errors: loud, named, exit 2, before anything is served.
+printf '[daemon]\n\nsource = "usb"\n' >"$work/badsource.toml"
+expect "run: bad choice names file:line" 2 "badsource.toml:3.*daemon.source.*\"replay\", \"kinect\"" -- \
+  "$travd" run --config "$work/badsource.toml"
+printf '[replay]\nsequence_dir = "%s"\n[status]\nenabled = false\n[shm]\nenabled = false\n' "$work/nope" >"$work/noseq.toml"
+expect "run: missing sequence named" 2 "nope" -- "$travd" run --config "$work/noseq.toml"
+printf '[replay]\nsequence_dir = "%s"\n[daemon]\ngravity = "imu"\n[pose]\nsource = "none"\n[can]\ninterface = "vcan7"\n[status]\nenabled = false\n[shm]\nenabled = false\n' "$work/seq" >"$work/can.toml"
+expect "run: CAN socket failure names the interface" 2 "vcan7" -- "$travd" run --config "$work/can.toml"
+printf '[replay]\nsequence_dir = "%s"\n[status]\nsocket_path = "%s/no/such/dir/s.sock"\n[shm]\nenabled = false\n' "$work/seq" "$work" >"$work/sock.toml"
+expect "run: status socket failure names the path" 2 "no/such/dir/s.sock" -- "$travd" run --config "$work/sock.toml"
+
 png=$work/seq/$(awk '!/^#/ {print $2; exit}' "$work/seq/depth.txt")
 expect "label one image" 0 "label: .* columns" -- "$travd" label "$png" --gravity 0,9.22,3.36 --out "$work/one.png"
 [[ -s $work/one.png ]] || { echo "FAIL label wrote nothing"; failures=$((failures + 1)); }

@@ -11,13 +11,18 @@
 namespace travd::test {
 inline std::atomic<long> g_allocations{0};
 inline long allocation_count() { return g_allocations.load(std::memory_order_relaxed); }
+// Optional filter: when set, only allocations for which it returns true are
+// counted (e.g. those made on the daemon's pipeline threads). It runs inside
+// operator new, so it must not allocate.
+inline std::atomic<bool (*)()> g_count_if{nullptr};
 }  // namespace travd::test
 
 namespace {
 using travd::test::g_allocations;
 
 void* counted_alloc(std::size_t size, std::size_t alignment) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto count_if = travd::test::g_count_if.load(std::memory_order_relaxed);
+  if (count_if == nullptr || count_if()) g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (size == 0) size = 1;
   void* p = nullptr;
   if (alignment <= alignof(std::max_align_t)) {

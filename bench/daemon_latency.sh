@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Live-pacing benchmark of the whole daemon: `travd run` replays a simulated
+# Kinect drive at its recorded 30 Hz (looping) for DURATION seconds, then the
+# status socket gives the latency from frame arrival (the moment a live camera
+# would have delivered the frame) to the map being published on shared memory
+# and UDP, per-stage times, drops, and the CPU time of every pipeline thread.
+# The baseline, measured in the same run: the same frames through the
+# single-threaded engine (`travd replay`, as fast as it goes), i.e. what one
+# frame costs without the pipeline.
+#
+# Usage: bench/daemon_latency.sh BUILD_DIR [DURATION_S] [WIDTH HEIGHT]
+# Prints a Markdown table (README "Daemon latency").
+set -euo pipefail
+build=${1:?usage: bench/daemon_latency.sh BUILD_DIR [DURATION_S] [WIDTH HEIGHT]}
+duration=${2:-20}
+width=${3:-640}
+height=${4:-480}
+work=$(mktemp -d /tmp/travd-bench.XXXXXX)
+trap 'kill $travd_pid 2>/dev/null || true; rm -rf "$work"' EXIT
+travd_pid=""
+
+"$build/tools/sim/travd-sim" --scene catacomb --width "$width" --height "$height" --frames 150 \
+  --no-ground-truth --out "$work/seq" >/dev/null
+cat >"$work/bench.toml" <<TOML
+[replay]
+sequence_dir = "$work/seq"
+pacing = "realtime"
+loop = true
+[shm]
+name = "/travd_bench_$$"
+[udp]
+enabled = true
+port = 47299
+[status]
+socket_path = "$work/status.sock"
+TOML
+"$build/src/app/travd" run --config "$work/bench.toml" 2>"$work/travd.log" &
+travd_pid=$!
+sleep "$duration"
+"$build/tools/travctl/travctl" --socket "$work/status.sock" status >"$work/status.json"
+kill -TERM "$travd_pid"
+wait "$travd_pid"
+travd_pid=""
+
+baseline_s=$( { /usr/bin/time -f "%e" "$build/src/app/travd" replay "$work/seq" --out "$work/replay" --quiet \
+  >/dev/null; } 2>&1 | tail -1)
+
+python3 - "$work/status.json" "$baseline_s" "$width" "$height" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+baseline_ms = float(sys.argv[2]) * 1000.0 / 150.0
+up = d["uptime_s"]
+f = d["frames"]
+lat = d["latency"]["arrival_to_publish"]
+print(f"{sys.argv[3]}x{sys.argv[4]}, {up:.0f} s at 30 Hz: {f['acquired']} frames acquired, {f['processed']} fused, "
+      f"{f['dropped']} dropped, {f['rate_hz']:.1f} maps/s")
+print()
+print("| | p50 ms | p99 ms | max ms | CPU % of one core |")
+print("|---|---|---|---|---|")
+print(f"| frame arrival -> map published | {lat['p50_ms']:.2f} | {lat['p99_ms']:.2f} | {lat['max_ms']:.2f} | |")
+total_cpu = 0.0
+for name in ("acquire", "normals", "label", "fuse"):
+    s = d["stages"][name]
+    cpu = 100.0 * s["cpu_s"] / up
+    total_cpu += cpu
+    print(f"| stage {name} ({s['dropped']} dropped) | {s['p50_ms']:.2f} | {s['p99_ms']:.2f} | {s['max_ms']:.2f} | {cpu:.1f} |")
+print(f"| all pipeline threads | | | | {total_cpu:.1f} |")
+stage_sum = sum(d["stages"][n]["p50_ms"] for n in ("acquire", "normals", "label", "fuse"))
+print()
+print(f"Baseline (same run): single-threaded `travd replay` {baseline_ms:.2f} ms per frame; "
+      f"sum of stage medians {stage_sum:.2f} ms; latency p50 / baseline = {lat['p50_ms'] / baseline_ms:.2f}")
+PY
