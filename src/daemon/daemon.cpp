@@ -105,6 +105,7 @@ struct MapSummary {
   std::int32_t window_min_ix = 0;
   std::int32_t window_min_iy = 0;
   std::vector<std::uint8_t> states;  // snapshot window, row 0 = lowest y; sized at start
+  udp::UdpSenderCounters udp;        // the sender's counters belong to the fuse thread: a copy
 };
 
 // Names of TRAVD_SHM_DEGRADED_* bits, for status and logs.
@@ -200,7 +201,7 @@ struct Daemon::Impl {
 
   nlohmann::json status_document() const;
   void print_logs();
-  void log_counter_changes();
+  void log_counter_changes(const MapSummary& latest);
 
   TravdConfig config;
   std::string config_text;
@@ -583,6 +584,7 @@ void Daemon::Impl::fill_summary(std::int64_t now_ns, const Eigen::Vector3d& came
   out.publish_time_ns = now_ns;
   out.degraded_bits = bits;
   out.camera_position_m = camera_position_m;
+  if (udp_sender) out.udp = udp_sender->counters();
   if (now_ns - last_snapshot_ns >= kSnapshotPeriodNs) {
     // The cell states for `travctl snapshot`, at a few Hz: a pass over the
     // window costs about as much as fusing a frame.
@@ -783,11 +785,11 @@ void Daemon::Impl::print_logs() {
   }
 }
 
-void Daemon::Impl::log_counter_changes() {
+void Daemon::Impl::log_counter_changes(const MapSummary& latest) {
   // Steady-state faults are counted by the thread that meets them and logged
   // here, once per new kind, so a flapping link cannot flood the journal.
   if (udp_sender) {
-    const udp::UdpSenderCounters& u = udp_sender->counters();
+    const udp::UdpSenderCounters& u = latest.udp;
     const std::uint64_t errors =
         u.errors_would_block + u.errors_refused + u.errors_no_buffer + u.errors_unreachable + u.errors_other;
     if (errors > logged_udp_errors && u.last_errno != logged_udp_errno) {
@@ -913,7 +915,9 @@ HousekeepingResult Daemon::housekeeping() {
     d.placement_reported = true;
     if (const std::string line = d.placement.summary_line(); !line.empty()) std::fprintf(stderr, "%s\n", line.c_str());
   }
-  d.log_counter_changes();
+  // One latest() per call: the reference stays valid until the next one.
+  const MapSummary& summary = d.summary.latest();
+  d.log_counter_changes(summary);
 
   const std::int64_t now_ns = monotonic_now_ns();
   if (now_ns - d.rate_window_start_ns >= 1'000'000'000) {
@@ -932,7 +936,6 @@ HousekeepingResult Daemon::housekeeping() {
   }
   result.progress = all_moved;
 
-  const MapSummary& summary = d.summary.latest();
   nlohmann::json doc = d.status_document();
   std::array<std::size_t, 4> per_state{};
   for (const std::uint8_t state : summary.states) ++per_state[std::min<std::size_t>(state, 3)];
@@ -948,9 +951,13 @@ HousekeepingResult Daemon::housekeeping() {
                  {summary.camera_position_m.x(), summary.camera_position_m.y(), summary.camera_position_m.z()}},
                 {"age_s", summary.map_sequence > 0 ? nlohmann::json(static_cast<double>(now_ns - summary.capture_time_ns) * 1e-9)
                                                    : nullptr}};
-  if (d.shm) doc["shm"] = {{"name", d.shm->name()}, {"map_sequence", d.shm->map_sequence()}, {"size_bytes", d.shm->size_bytes()}};
+  // (The writer's own counters belong to the fuse thread; the summary is the
+  // hand-over of its map sequence.)
+  if (d.shm) {
+    doc["shm"] = {{"name", d.shm->name()}, {"map_sequence", summary.map_sequence}, {"size_bytes", d.shm->size_bytes()}};
+  }
   if (d.udp_sender) {
-    const udp::UdpSenderCounters& u = d.udp_sender->counters();
+    const udp::UdpSenderCounters& u = summary.udp;
     doc["udp"] = {{"destination", d.udp_sender->destination()},
                   {"datagrams_per_update", d.udp_sender->datagrams_per_update()},
                   {"updates_offered", u.updates_offered},

@@ -1,0 +1,365 @@
+// The daemon's pipeline in-process: steady-state allocations, drop policy,
+// staleness, stop, and the watchdog's notion of progress.
+//
+// The depth frames come from MemoryDepthSource below: a camera at 0.55 m
+// looking 20 deg down at a floor with a box, moving forward with a ground
+// truth pose, frames rendered once at start. It is a real DepthSource (the
+// daemon's own interface), so everything downstream of acquisition is the
+// daemon's production code.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <pthread.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "config/config.hpp"
+#include "daemon/daemon.hpp"
+#include "daemon/depth_source.hpp"
+#include "support/counting_allocator.hpp"
+#include "travd/travd_shm.h"
+
+using namespace std::chrono_literals;
+using travd::TravdConfig;
+using travd::daemon::Daemon;
+using travd::daemon::DepthSource;
+using travd::daemon::FrameSlot;
+using travd::daemon::NextResult;
+
+namespace {
+
+constexpr int kWidth = 320;
+constexpr int kHeight = 240;
+
+// Floor z = 0 with a 0.2 m box 1.2 m ahead, seen from a camera at height
+// 0.55 m pitched 20 deg down, moving along +x.
+struct Scene {
+  travd::Intrinsics intrinsics = travd::Intrinsics::kinect_default(kWidth, kHeight);
+
+  static travd::CameraToMap camera_pose(double x_m) {
+    const double pitch = 20.0 * M_PI / 180.0;
+    // Camera optical axes in the map: z forward-and-down, x right (= -map y), y down.
+    const Eigen::Vector3d forward(std::cos(pitch), 0.0, -std::sin(pitch));
+    const Eigen::Vector3d right(0.0, -1.0, 0.0);
+    const Eigen::Vector3d down = forward.cross(right);
+    travd::CameraToMap t = travd::CameraToMap::Identity();
+    t.linear().col(0) = right;
+    t.linear().col(1) = down;
+    t.linear().col(2) = forward;
+    t.translation() = Eigen::Vector3d(x_m, 0.0, 0.55);
+    return t;
+  }
+
+  // Ray cast against the floor and the box's top and front face.
+  travd::DepthImage render(const travd::CameraToMap& pose) const {
+    travd::DepthImage depth;
+    depth.resize(kWidth, kHeight);
+    const Eigen::Vector3d origin = pose.translation();
+    for (int v = 0; v < kHeight; ++v) {
+      for (int u = 0; u < kWidth; ++u) {
+        const Eigen::Vector3d ray_cam((u - intrinsics.cx_px) / intrinsics.fx_px,
+                                      (v - intrinsics.cy_px) / intrinsics.fy_px, 1.0);
+        const Eigen::Vector3d ray = pose.linear() * ray_cam;
+        double best = std::numeric_limits<double>::infinity();
+        if (ray.z() < 0.0) best = -origin.z() / ray.z();  // floor
+        // Box: x in [1.2, 1.5], y in [-0.3, 0.3], z in [0, 0.2].
+        if (ray.x() > 0.0) {
+          const double t = (1.2 - origin.x()) / ray.x();
+          const Eigen::Vector3d p = origin + t * ray;
+          if (t > 0.0 && std::abs(p.y()) <= 0.3 && p.z() >= 0.0 && p.z() <= 0.2) best = std::min(best, t);
+        }
+        if (ray.z() < 0.0) {
+          const double t = (0.2 - origin.z()) / ray.z();
+          const Eigen::Vector3d p = origin + t * ray;
+          if (p.x() >= 1.2 && p.x() <= 1.5 && std::abs(p.y()) <= 0.3) best = std::min(best, t);
+        }
+        // Depth is z in the camera frame = t for a ray with unit z.
+        if (std::isfinite(best) && best < 4.5) {
+          depth.depth_m[static_cast<std::size_t>(v) * kWidth + static_cast<std::size_t>(u)] = static_cast<float>(best);
+        }
+      }
+    }
+    return depth;
+  }
+};
+
+// Frames rendered once; next() copies one into the slot (like the Kinect
+// source's copy out of the driver pool), so acquisition itself allocates nothing.
+class MemoryDepthSource final : public DepthSource {
+ public:
+  struct Options {
+    int frames_to_serve = -1;  // then kNothing forever; -1 = endless
+    bool paced = true;         // 30 Hz; false: as fast as the pipeline takes frames
+  };
+  explicit MemoryDepthSource(Options options) : options_(options) {
+    const Scene scene;
+    for (int i = 0; i < kDistinctFrames; ++i) {
+      const travd::CameraToMap pose = Scene::camera_pose(0.01 * i);
+      poses_.push_back(pose);
+      frames_.push_back(scene.render(pose));
+    }
+    const Eigen::Vector3d gravity_map(0.0, 0.0, -9.81);
+    gravity_cam_ = poses_[0].linear().transpose() * gravity_map;
+  }
+
+  [[nodiscard]] travd::Intrinsics intrinsics() const override { return Scene{}.intrinsics; }
+  void start() override { next_due_ns_ = travd::daemon::monotonic_now_ns(); }
+  void stop() override {}
+  NextResult next(FrameSlot& slot, std::chrono::nanoseconds timeout) noexcept override {
+    while (hang_.load()) std::this_thread::sleep_for(1ms);  // a driver call that never returns
+    if (options_.frames_to_serve >= 0 && served_.load() >= options_.frames_to_serve) {
+      std::this_thread::sleep_for(timeout);
+      return NextResult::kNothing;
+    }
+    if (options_.paced) {
+      const std::int64_t now = travd::daemon::monotonic_now_ns();
+      if (next_due_ns_ > now + timeout.count()) {
+        std::this_thread::sleep_for(timeout);
+        return NextResult::kNothing;
+      }
+      if (next_due_ns_ > now) std::this_thread::sleep_for(std::chrono::nanoseconds(next_due_ns_ - now));
+      next_due_ns_ += 33'333'333;
+    }
+    const auto i = static_cast<std::size_t>(served_.load() % kDistinctFrames);
+    std::copy(frames_[i].depth_m.begin(), frames_[i].depth_m.end(), slot.depth.depth_m.begin());
+    slot.capture_time_ns = travd::daemon::monotonic_now_ns();
+    slot.arrival_time_ns = slot.capture_time_ns;
+    slot.gravity_cam = gravity_cam_;
+    slot.ground_truth = poses_[i];
+    served_.fetch_add(1);
+    return NextResult::kFrame;
+  }
+  [[nodiscard]] bool streaming() const noexcept override {
+    return options_.frames_to_serve < 0 || served_.load() < options_.frames_to_serve;
+  }
+  [[nodiscard]] nlohmann::json status() const override { return {{"kind", "memory"}, {"served", served_.load()}}; }
+  [[nodiscard]] const char* name() const noexcept override { return "memory"; }
+
+  void hang(bool on) { hang_.store(on); }
+
+ private:
+  static constexpr int kDistinctFrames = 8;
+  Options options_;
+  std::vector<travd::DepthImage> frames_;
+  std::vector<travd::CameraToMap> poses_;
+  Eigen::Vector3d gravity_cam_;
+  std::int64_t next_due_ns_ = 0;
+  std::atomic<int> served_{0};
+  std::atomic<bool> hang_{false};
+};
+
+TravdConfig test_config(const std::string& shm_name) {
+  TravdConfig c;
+  c.pose.source = "replay";  // the memory source carries ground truth
+  c.daemon.input_stale_s = 0.3;
+  c.shm.name = shm_name;
+  c.shm.width_cells = 128;
+  c.shm.height_cells = 128;
+  c.status.enabled = false;
+  c.udp.enabled = false;
+  return c;
+}
+
+std::string unique_shm_name(const char* what) {
+  return std::string("/travd_pipeline_") + what + "_" + std::to_string(getpid());
+}
+
+std::uint64_t frames_processed(const Daemon& daemon) { return daemon.status()["frames"]["processed"].get<std::uint64_t>(); }
+
+// Waits (housekeeping as the main loop would) until pred holds; false on
+// timeout. pred may take the housekeeping result.
+template <typename Pred>
+bool run_until(Daemon& daemon, Pred pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const travd::daemon::HousekeepingResult result = daemon.housekeeping();
+    if constexpr (std::is_invocable_v<Pred, const travd::daemon::HousekeepingResult&>) {
+      if (pred(result)) return true;
+    } else {
+      if (pred()) return true;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+bool on_pipeline_thread() {
+  char name[16] = {};
+  pthread_getname_np(pthread_self(), name, sizeof name);
+  return std::strncmp(name, "travd-acquire", 16) == 0 || std::strncmp(name, "travd-normals", 16) == 0 ||
+         std::strncmp(name, "travd-label", 16) == 0 || std::strncmp(name, "travd-fuse", 16) == 0;
+}
+
+// A read-only mapping of the daemon's segment, like a controller's.
+class ShmReader {
+ public:
+  explicit ShmReader(const std::string& name) {
+    const int fd = shm_open(name.c_str(), O_RDONLY, 0);
+    REQUIRE(fd >= 0);
+    struct stat st {};
+    REQUIRE(fstat(fd, &st) == 0);
+    size_ = static_cast<std::size_t>(st.st_size);
+    base_ = mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
+    close(fd);
+    REQUIRE(base_ != MAP_FAILED);
+    copy_.resize(size_);
+  }
+  ~ShmReader() { munmap(base_, size_); }
+  ShmReader(const ShmReader&) = delete;
+  ShmReader& operator=(const ShmReader&) = delete;
+  // A consistent copy's header (retries while the writer is mid-publish).
+  travd_shm_header header() {
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      if (travd_shm_read(base_, copy_.data(), copy_.size()) == 0) {
+        travd_shm_header h;
+        std::memcpy(&h, copy_.data(), sizeof h);
+        return h;
+      }
+    }
+    FAIL("no consistent shm read in 1000 attempts");
+    return {};
+  }
+
+ private:
+  void* base_ = nullptr;
+  std::size_t size_ = 0;
+  std::vector<unsigned char> copy_;
+};
+
+}  // namespace
+
+TEST_CASE("pipeline: no heap allocation on the stage threads in steady state", "[daemon][pipeline]") {
+  const std::string shm = unique_shm_name("alloc");
+  TravdConfig config = test_config(shm);
+  config.udp.enabled = true;  // the UDP encoder and sender are on the fuse thread too
+  config.udp.port = 47391;    // nobody listens: refused sends are counted, which must not allocate either
+  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(MemoryDepthSource::Options{}));
+  daemon.start();
+  // Warm-up: buffers reach their working size over the first frames.
+  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 20; }, 20s));
+  travd::test::g_count_if.store(&on_pipeline_thread);
+  const long before = travd::test::allocation_count();
+  const std::uint64_t processed_before = frames_processed(daemon);
+  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= processed_before + 45; }, 20s));
+  const long allocations = travd::test::allocation_count() - before;
+  travd::test::g_count_if.store(nullptr);
+  daemon.stop();
+  INFO("frames in the counted window: " << 45);
+  CHECK(allocations == 0);
+}
+
+TEST_CASE("pipeline: the counting filter sees allocations on a pipeline-named thread", "[daemon][pipeline]") {
+  // Guards the test above against a filter that can never count.
+  travd::test::g_count_if.store(&on_pipeline_thread);
+  const long before = travd::test::allocation_count();
+  std::thread t([] {
+    pthread_setname_np(pthread_self(), "travd-label");
+    auto* p = new std::vector<int>(100);
+    delete p;
+  });
+  t.join();
+  const long counted = travd::test::allocation_count() - before;
+  travd::test::g_count_if.store(nullptr);
+  CHECK(counted >= 1);
+}
+
+TEST_CASE("pipeline: a flood of frames is thinned to the newest, and counted", "[daemon][pipeline]") {
+  const std::string shm = unique_shm_name("flood");
+  TravdConfig config = test_config(shm);
+  MemoryDepthSource::Options options;
+  options.paced = false;  // acquisition (a copy) outruns normals (several ms): stages must drop
+  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+  daemon.start();
+  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 30; }, 30s));
+  const nlohmann::json status = daemon.status();
+  daemon.stop();
+  const auto acquired = status["frames"]["acquired"].get<std::uint64_t>();
+  const auto processed = status["frames"]["processed"].get<std::uint64_t>();
+  const auto dropped = status["frames"]["dropped"].get<std::uint64_t>();
+  INFO(status.dump());
+  CHECK(dropped > 0);
+  // Every acquired frame is accounted for: fused, dropped, or still in flight.
+  CHECK(processed + dropped + status["frames"]["in_flight"].get<std::uint64_t>() >= acquired);
+  // Dropping keeps the map fresh: a frame waits for at most the one in front
+  // of it, so arrival-to-publish stays within a few stage times. Processing
+  // a backlog in order would cost up to a pool's worth (8) of normals times.
+  // (A ratio of times measured in the same run, so it holds on a slow or
+  // sanitized build too.)
+  double stage_sum_ms = 0.0;
+  for (const char* stage : {"acquire", "normals", "label", "fuse"}) {
+    stage_sum_ms += status["stages"][stage]["p50_ms"].get<double>();
+  }
+  const double p50_ms = status["latency"]["arrival_to_publish"]["p50_ms"].get<double>();
+  CHECK(p50_ms < 4.0 * stage_sum_ms);
+}
+
+TEST_CASE("pipeline: stale input is republished as degraded; stop freezes the shm map", "[daemon][pipeline]") {
+  const std::string shm = unique_shm_name("stale");
+  TravdConfig config = test_config(shm);
+  MemoryDepthSource::Options options;
+  options.frames_to_serve = 15;
+  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+  daemon.start();
+  // All 15 frames through the pipeline (fused or dropped), none in flight.
+  REQUIRE(run_until(daemon, [&] {
+    const nlohmann::json f = daemon.status()["frames"];
+    return f["acquired"] == 15 && f["in_flight"] <= 1;  // the acquisition's empty claimed slot
+  }, 30s));
+  ShmReader reader(shm);
+  // Once the 15 frames are through and input_stale_s (0.3 s) has passed, the
+  // last map keeps being republished, flagged, so a controller sees it at once.
+  REQUIRE(run_until(daemon, [&] { return (reader.header().degraded_bits & TRAVD_SHM_DEGRADED_INPUT_STALE) != 0; }, 5s));
+  const travd_shm_header stale = reader.header();
+  std::this_thread::sleep_for(400ms);
+  const travd_shm_header later = reader.header();
+  CHECK(later.map_sequence > stale.map_sequence);
+  CHECK(later.capture_time_ns == stale.capture_time_ns);  // same map, same frame
+  CHECK(later.publish_time_ns > stale.publish_time_ns);
+  CHECK(later.count_traversable > 0);
+  CHECK(later.count_non_traversable > 0);  // the box
+  const nlohmann::json status = daemon.status();
+  CHECK(status["degraded"]["reasons"].dump().find("input_stale") != std::string::npos);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  daemon.stop();
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(stop_s < 1.0);
+  const travd_shm_header frozen = reader.header();  // consistent (even sequence) or header() fails
+  CHECK((frozen.degraded_bits & TRAVD_SHM_DEGRADED_WRITER_STOPPED) != 0);
+  CHECK(frozen.map_sequence >= later.map_sequence);
+  // The name is gone (a restarted daemon creates a fresh segment), the mapping stays valid.
+  CHECK(shm_open(shm.c_str(), O_RDONLY, 0) == -1);
+}
+
+TEST_CASE("pipeline: progress stops when a stage thread hangs", "[daemon][pipeline]") {
+  const std::string shm = unique_shm_name("hang");
+  TravdConfig config = test_config(shm);
+  auto owned = std::make_unique<MemoryDepthSource>(MemoryDepthSource::Options{});
+  MemoryDepthSource* source = owned.get();
+  Daemon daemon(config, travd::to_toml(config), std::move(owned));
+  daemon.start();
+  const auto progress = [](const travd::daemon::HousekeepingResult& r) { return r.progress; };
+  REQUIRE(run_until(daemon, progress, 5s));
+  source->hang(true);
+  std::this_thread::sleep_for(300ms);  // let the acquisition thread get stuck inside next()
+  (void)daemon.housekeeping();          // the last report may still see its final iteration
+  int progress_reports = 0;
+  for (int i = 0; i < 10; ++i) {
+    std::this_thread::sleep_for(50ms);
+    progress_reports += daemon.housekeeping().progress ? 1 : 0;
+  }
+  CHECK(progress_reports == 0);  // no WATCHDOG=1 would be sent: systemd restarts a stuck daemon
+  source->hang(false);
+  CHECK(run_until(daemon, progress, 5s));
+  daemon.stop();
+}
