@@ -27,7 +27,7 @@
  *    0  4  u32  magic                 TRAVD_UDP_MAGIC (bytes 'T' 'V' 'D' 'U')
  *    4  2  u16  version               TRAVD_UDP_VERSION
  *    6  2  u16  header_size           bytes before the first cell (>= 64)
- *    8  8  u64  map_sequence          increases by 1 per map update travd fuses
+ *    8  8  u64  map_sequence          increases by 1 per map travd publishes
  *                                     (gaps = updates not sent: decimation/drops)
  *   16  8  u64  capture_timestamp_ns  capture time of the newest depth frame in
  *                                     the update, ns, as the daemon passes it

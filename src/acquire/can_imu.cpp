@@ -243,7 +243,11 @@ CanImuReader::ReadOutcome CanImuReader::read_one() {
     return ReadOutcome::kFrame;
   }
   ++socket_counters_.frames_received;
-  estimator_.update(decoder_.decode(to_frame(raw)), receive_time_s);
+  const XsensMessage decoded = decoder_.decode(to_frame(raw));
+  estimator_.update(decoded, receive_time_s);
+  if (std::holds_alternative<XsensQuaternion>(decoded) || std::holds_alternative<XsensAcceleration>(decoded)) {
+    last_gravity_message_s_.store(receive_time_s, std::memory_order_relaxed);
+  }
   published_estimator_.back() = estimator_;
   published_estimator_.publish();
   return ReadOutcome::kFrame;

@@ -21,6 +21,8 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <limits>
 #include <cstdint>
 #include <mutex>
 #include <stop_token>
@@ -149,6 +151,11 @@ class CanImuReader {
   // acquisition stage): no lock, no wait, no system call. The estimator state
   // is handed over through a triple buffer after every frame.
   [[nodiscard]] GravityEstimate gravity_lock_free(double now_s);
+  // Receive time of the newest gravity-bearing frame (quaternion or
+  // acceleration), -infinity before the first; any thread, one atomic load.
+  [[nodiscard]] double last_gravity_message_s() const noexcept {
+    return last_gravity_message_s_.load(std::memory_order_relaxed);
+  }
   [[nodiscard]] CanImuStatus status(double now_s) const;
   [[nodiscard]] CanControllerDiagnostics controller() const { return query_can_controller(config_.interface_name); }
   [[nodiscard]] const CanImuConfig& config() const { return config_; }
@@ -166,6 +173,7 @@ class CanImuReader {
   XsensCanDecoder decoder_;
   GravityEstimator estimator_;
   TripleBuffer<GravityEstimator> published_estimator_;  // poller -> real-time consumer
+  std::atomic<double> last_gravity_message_s_{-std::numeric_limits<double>::infinity()};
   CanSocketCounters socket_counters_;
   CanErrorFrameCounters error_counters_;
 };

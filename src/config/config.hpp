@@ -111,7 +111,8 @@ struct PoseConfig {
   double max_interpolation_gap_s = 0.2;
   double max_extrapolation_s = 0.1;
   // Camera centre in the base frame (x forward, y left, z up) and the heading
-  // of its horizontal forward relative to base x.
+  // of its horizontal forward relative to base x. "udp" uses all four;
+  // "none" uses camera_z_m (the floor at map z = 0); "replay" none of them.
   double camera_x_m = 0.0;
   double camera_y_m = 0.0;
   double camera_z_m = 0.0;

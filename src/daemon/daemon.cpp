@@ -48,6 +48,8 @@ constexpr std::int64_t kOverrunWindowNs = 1'000'000'000;
 constexpr double kMinValidDepthFraction = 0.25;
 // The map snapshot for the status socket is refreshed at most this often.
 constexpr std::int64_t kSnapshotPeriodNs = 200'000'000;
+// The CAN controller's state (netlink) is queried at most this often.
+constexpr std::int64_t kControllerQueryPeriodNs = 5'000'000'000;
 // Largest ring capacity = largest frame pool (config range [4, 64]).
 constexpr std::size_t kRingCapacity = 64;
 
@@ -209,6 +211,7 @@ struct Daemon::Impl {
   Intrinsics intrinsics;
   std::unique_ptr<CanImuReader> can;
   std::unique_ptr<pose::PoseSource> pose_source;
+  bool no_pose_source = false;  // pose.source = "none"
   FramePool pool;
 
   // Per-stage work objects, each touched by its own thread only.
@@ -272,6 +275,8 @@ struct Daemon::Impl {
   std::string logged_source_state;
   std::uint64_t logged_can_errors = 0;
   bool logged_gravity_stale = false;
+  mutable CanControllerDiagnostics controller_cache;
+  mutable std::int64_t controller_queried_ns = std::numeric_limits<std::int64_t>::min() / 2;
   PublishedSnapshot<nlohmann::json> published_status;
   PublishedSnapshot<CellStateSnapshot> published_cells;
   std::uint64_t snapshot_sequence = 0;
@@ -356,6 +361,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
   map.reserve_tiles(1024);
 
   pose_source = pose::make_pose_source(pose_config(c));
+  no_pose_source = c.pose.source == "none";
   if (c.daemon.gravity == "imu") can = std::make_unique<CanImuReader>(can_config(c));
 
   if (c.shm.enabled) {
@@ -453,6 +459,7 @@ void Daemon::Impl::acquire_loop() {
   constexpr int kNone = -1;
   int index = kNone;  // the slot being filled, kept across empty waits
   bool ended_logged = false;
+  bool exhausted = false;  // in an episode of every slot in flight (counted once)
   while (!stop_requested.load(std::memory_order_relaxed)) {
     s.heartbeat.add();
     s.cpu_s.store(rt::current_thread_cpu_time_s(), std::memory_order_relaxed);
@@ -460,12 +467,15 @@ void Daemon::Impl::acquire_loop() {
       const auto claimed = pool.claim();
       if (!claimed) {
         // Every slot is in flight: the pipeline is behind. Wait for one
-        // rather than spin; the driver drops frames meanwhile (counted).
-        pool_exhausted.add();
+        // rather than spin; the driver drops frames meanwhile (it counts
+        // them), this counts the episodes.
+        if (!exhausted) pool_exhausted.add();
+        exhausted = true;
         last_drop_ns.store(monotonic_now_ns(), std::memory_order_relaxed);
         std::this_thread::sleep_for(1ms);
         continue;
       }
+      exhausted = false;
       index = *claimed;
     }
     const auto slot_index = static_cast<std::uint16_t>(index);
@@ -542,6 +552,9 @@ void Daemon::Impl::label_loop() {
       continue;
     }
     slot.camera_to_map = pose.camera_to_map;
+    // Without a pose the map is the camera's gravity-aligned frame; lifting it
+    // by the mount height puts the floor at z = 0, as with the other sources.
+    if (no_pose_source) slot.camera_to_map.translation().z() += config.pose.camera_z_m;
     slot.pose_reliable = pose.status == pose::PoseStatus::kGood && !slot.gravity_stale;
     if (!slot.pose_reliable) {
       frames_unreliable_pose.add();
@@ -572,6 +585,10 @@ std::uint32_t Daemon::Impl::current_degraded_bits(std::int64_t now_ns) const {
   }
   if (now_ns - last_drop_ns.load(std::memory_order_relaxed) < kOverrunWindowNs) bits |= TRAVD_SHM_DEGRADED_OVERRUN;
   if (gravity_stale_now.load(std::memory_order_relaxed)) bits |= TRAVD_SHM_DEGRADED_POSE_UNRELIABLE;
+  // Also without new depth frames: a republished map must say when the IMU went silent.
+  if (can && CanImuReader::monotonic_now_s() - can->last_gravity_message_s() > config.can.stale_after_s) {
+    bits |= TRAVD_SHM_DEGRADED_POSE_UNRELIABLE;
+  }
   return bits;
 }
 
@@ -733,7 +750,14 @@ nlohmann::json Daemon::Impl::status_document() const {
       gravity["imu"]["gravity_cam_mps2"] = {imu.gravity.gravity_cam_mps2.x(), imu.gravity.gravity_cam_mps2.y(),
                                             imu.gravity.gravity_cam_mps2.z()};
     }
-    const CanControllerDiagnostics controller = can->controller();
+    // libsocketcan asks over netlink (and on vcan prints a line per query),
+    // so the controller state is refreshed every few seconds, not per status.
+    const std::int64_t query_ns = monotonic_now_ns();
+    if (query_ns - controller_queried_ns >= kControllerQueryPeriodNs) {
+      controller_cache = can->controller();
+      controller_queried_ns = query_ns;
+    }
+    const CanControllerDiagnostics& controller = controller_cache;
     nlohmann::json classes = nlohmann::json::object();
     for (std::size_t k = 0; k < kCanErrorClassCount; ++k) {
       classes[travd::to_string(static_cast<CanErrorClass>(k))] = imu.error_frames.by_class[k];

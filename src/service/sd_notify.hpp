@@ -23,12 +23,15 @@
 //  - Not thread-safe: one thread (the daemon's main loop) owns it.
 //
 // Why the watchdog is fed from progress, not from a timer: WATCHDOG=1 must
-// mean "a map was published recently". The daemon calls watchdog_ping() right
-// after it publishes a map, gated by WatchdogGate at half the interval. A
-// timer thread would keep pinging while the pipeline is stuck (dead Kinect,
-// deadlock), hiding exactly the failure the watchdog exists for; pinging from
-// the publish path means a stalled pipeline stops the pings and systemd
-// restarts the service after WatchdogSec=.
+// mean "every pipeline thread is alive and going round its loop". The daemon
+// calls watchdog_ping() only when each stage thread has advanced its
+// heartbeat since the previous ping (each does at least every 100 ms, with or
+// without frames), gated by WatchdogGate at half the interval. A timer thread
+// would keep pinging while a thread is stuck (a driver call that never
+// returns, a deadlock), hiding exactly the failure the watchdog exists for.
+// A camera that is merely gone is not such a failure: a restart would not
+// bring it back, so the daemon keeps pinging, reconnects by itself and flags
+// the map input_stale instead.
 //
 // Contract (WatchdogGate): pure rate limiter with no clock inside (the caller
 // passes its own steady-clock time, which keeps it testable and free of

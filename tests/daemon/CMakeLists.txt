@@ -1,2 +1,31 @@
-# The pipeline in-process: allocations, drops, staleness, stop, progress.
+# Whole-daemon tests (label "daemon"): the real travd binary runs `travd run`
+# on a simulated replay and on Debian's fakenect shim, observed from outside
+# through sd_notify, shared memory (a separate C reader process), UDP, the
+# status socket, signals and exit codes.
+
+# The controller stand-in: a C99 program that knows only the public header.
+enable_language(C)
+add_executable(daemon_shm_probe shm_probe.c)
+set_target_properties(daemon_shm_probe PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_include_directories(daemon_shm_probe PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(daemon_shm_probe PRIVATE rt)
+# travd_warnings carries C++-only flags, so the C program states the policy itself.
+target_compile_options(daemon_shm_probe PRIVATE -Wall -Wextra -Wconversion -Wpedantic -Wshadow
+  $<$<BOOL:${TRAVD_WERROR}>:-Werror>)
+
+pkg_get_variable(TRAVD_DTEST_FREENECT_LIBDIR libfreenect libdir)
+set(TRAVD_DTEST_FAKENECT_DIR ${TRAVD_DTEST_FREENECT_LIBDIR}/fakenect)
+
+travd_test(daemon_whole
+  SOURCES test_daemon_replay.cpp test_daemon_kinect.cpp
+  DEPS travd_udp travd_acquire travd_kinect travd_config nlohmann_json::nlohmann_json rt
+  LABELS daemon)
+target_compile_definitions(test_daemon_whole PRIVATE
+  TRAVD_DTEST_TRAVD="$<TARGET_FILE:travd>"
+  TRAVD_DTEST_SIM="$<TARGET_FILE:travd-sim>"
+  TRAVD_DTEST_SHM_PROBE="$<TARGET_FILE:daemon_shm_probe>"
+  TRAVD_DTEST_FAKENECT_DIR="${TRAVD_DTEST_FAKENECT_DIR}")
+add_dependencies(test_daemon_whole travd travd-sim daemon_shm_probe)
+
+# The pipeline in-process (lead's): allocations, drops, staleness, stop, progress.
 travd_test(daemon_pipeline SOURCES test_pipeline.cpp DEPS travd_daemon)

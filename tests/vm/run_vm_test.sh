@@ -4,14 +4,24 @@
 #
 # Builds an initramfs from Debian packages only (busybox-static, the can,
 # can-raw, can-dev and vcan modules of linux-image-6.1.0-*-amd64, optionally
-# cansend from can-utils), boots it with qemu-system-x86_64, creates vcan0,
-# runs the test binary and parses PASS/FAIL from the serial console.
+# cansend from can-utils) plus the test binary and, optionally, the daemon with
+# its shared libraries and a data directory; boots it with qemu-system-x86_64,
+# creates vcan0, runs the test binary and parses PASS/FAIL from the serial
+# console.
 #
 # Exit codes: 0 pass, 1 fail, 77 not run (qemu, kernel or busybox cannot be
 # had; ctest SKIP_RETURN_CODE). A test that cannot run always says so loudly.
 #
 # Usage: run_vm_test.sh --test-binary PATH [--cache-dir DIR] [--work-dir DIR]
 #                       [--timeout-s SECONDS] [--canimu-send PATH]
+#                       [--daemon PATH] [--data-dir DIR] [--smp CPUS]
+#   --daemon    a (dynamically linked) travd: copied to /bin/travd with every
+#               library ldd lists and the dynamic loader, at their host paths;
+#               the test binary gets "--daemon /bin/travd".
+#   --data-dir  copied to /data; the test binary gets "--data-dir /data".
+#   --smp       virtual CPUs (default 1); a multi-threaded daemon needs 2.
+# The guest mounts proc, sysfs, devtmpfs and tmpfs on /dev/shm and /tmp. Lines
+# the test prints as "DAEMON ..." (the daemon's own output) are shown too.
 # Environment: TRAVD_VM_CACHE (cache dir, overrides --cache-dir),
 #              TRAVD_VM_KERNEL_PKG (e.g. linux-image-6.1.0-58-amd64),
 #              TRAVD_VM_TIMEOUT_S, TRAVD_VM_QEMU (qemu binary to use).
@@ -31,6 +41,9 @@ cache_dir=""
 work_dir=""
 timeout_s="${TRAVD_VM_TIMEOUT_S:-300}"
 canimu_send=""
+daemon=""
+data_dir=""
+smp=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --test-binary) test_binary="$2"; shift 2 ;;
@@ -38,10 +51,16 @@ while [[ $# -gt 0 ]]; do
     --work-dir) work_dir="$2"; shift 2 ;;
     --timeout-s) timeout_s="$2"; shift 2 ;;
     --canimu-send) canimu_send="$2"; shift 2 ;;
+    --daemon) daemon="$2"; shift 2 ;;
+    --data-dir) data_dir="$2"; shift 2 ;;
+    --smp) smp="$2"; shift 2 ;;
     *) fail "unknown argument '$1'" ;;
   esac
 done
 [[ -n "$test_binary" && -x "$test_binary" ]] || fail "test binary '$test_binary' missing (build it first)"
+[[ -z "$daemon" || -x "$daemon" ]] || fail "daemon '$daemon' missing (build it first)"
+[[ -z "$data_dir" || -d "$data_dir" ]] || fail "data dir '$data_dir' missing"
+[[ "$smp" =~ ^[1-9][0-9]*$ ]] || fail "--smp needs a CPU count, got '$smp'"
 cache_dir="${TRAVD_VM_CACHE:-${cache_dir:-$(dirname "$test_binary")/vm-cache}}"
 work_dir="${work_dir:-$(dirname "$test_binary")/vm-work}"
 mkdir -p "$cache_dir" "$work_dir"
@@ -143,7 +162,7 @@ root="$work_dir/root"
 rm -rf "$root"
 mkdir -p "$root"/{bin,proc,sys,dev,tmp,test,lib/modules}
 cp "$busybox" "$root/bin/busybox"
-for applet in sh mount insmod ip poweroff cat cut sleep echo ls; do ln -s busybox "$root/bin/$applet"; done
+for applet in sh mount mkdir insmod ip poweroff cat cut sleep echo ls; do ln -s busybox "$root/bin/$applet"; done
 cp "$kernel_dir"/modules/*.ko "$root/lib/modules/"
 
 copy_with_libs() {  # $1 host binary, $2 path inside the image
@@ -172,12 +191,36 @@ if [[ -n "$canimu_send" && -x "$canimu_send" ]]; then
   sender_arg="--canimu-send /bin/canimu_send"
 fi
 
+daemon_arg=""
+if [[ -n "$daemon" ]]; then
+  # A library missing on the host would only show as a cryptic loader error in the guest.
+  if ldd "$daemon" 2>/dev/null | grep -q 'not found'; then
+    fail "$daemon needs libraries the host lacks: $(ldd "$daemon" | grep 'not found' | tr '\n' ' ')"
+  fi
+  copy_with_libs "$daemon" /bin/travd
+  [[ -x "$root/bin/travd" ]] || fail "could not copy $daemon into the image"
+  daemon_arg="--daemon /bin/travd"
+fi
+data_arg=""
+if [[ -n "$data_dir" ]]; then
+  mkdir -p "$root/data"
+  cp -a "$data_dir"/. "$root/data/"
+  data_arg="--data-dir /data"
+fi
+
 cat >"$root/init" <<EOF
 #!/bin/sh
 export PATH=/bin
 mount -t proc proc /proc
 mount -t sysfs sysfs /sys
 mount -t devtmpfs devtmpfs /dev 2>/dev/null
+# POSIX shared memory (shm_open) lives in /dev/shm; daemons want a writable /tmp.
+mkdir -p /dev/shm
+mount -t tmpfs -o mode=1777 tmpfs /dev/shm
+mount -t tmpfs -o mode=1777 tmpfs /tmp
+# The blank line ends whatever the firmware left on the console's last line
+# (SeaBIOS' "Booting from ROM..." ends in a bare carriage return).
+echo
 echo "TRAVD_VM_BOOTED uptime_s=\$(cut -d' ' -f1 /proc/uptime)"
 ok=1
 for m in can can-raw can-dev vcan; do
@@ -187,7 +230,7 @@ if [ \$ok = 1 ]; then
   ip link add dev vcan0 type vcan && ip link set up vcan0 || { echo "TRAVD_VM_SETUP_FAIL vcan0"; ok=0; }
 fi
 if [ \$ok = 1 ]; then
-  /test/can_test --interface vcan0 --ip /bin/ip $cansend_arg $sender_arg
+  /test/can_test --interface vcan0 --ip /bin/ip $cansend_arg $sender_arg $daemon_arg $data_arg
   echo "TRAVD_VM_EXIT rc=\$?"
 fi
 echo "TRAVD_VM_DONE uptime_s=\$(cut -d' ' -f1 /proc/uptime)"
@@ -208,17 +251,18 @@ log="$work_dir/serial.log"
 echo "booting qemu ($accel, timeout ${timeout_s}s), serial log $log"
 start_s=$(date +%s.%N)
 set +e
-timeout -k 10 "$timeout_s" "$qemu" -nographic -m 512M -no-reboot -accel "$accel" -nic none \
+timeout -k 10 "$timeout_s" "$qemu" -nographic -m 512M -smp "$smp" -no-reboot -accel "$accel" -nic none \
   -kernel "$kernel_dir/vmlinuz" -initrd "$initramfs" \
   -append 'console=ttyS0 panic=-1 quiet' </dev/null >"$log" 2>&1
 qemu_rc=$?
 set -e
 end_s=$(date +%s.%N)
-# The console also carries terminal resets and colour escapes: strip them.
-sed -E 's/\x1b\[[0-9;?]*[A-Za-z]//g; s/\x1bc//g; s/\x1b[()][0-9A-Za-z]//g; s/\r//g' "$log" >"$log.txt"
+# The console also carries terminal resets and colour escapes: strip them. A
+# carriage return inside a line starts a new one (as it does on a terminal).
+sed -E 's/\x1b\[[0-9;?]*[A-Za-z]//g; s/\x1bc//g; s/\x1b[()][0-9A-Za-z]//g; s/\r+$//; s/\r/\n/g' "$log" >"$log.txt"
 wall_s=$(awk -v a="$start_s" -v b="$end_s" 'BEGIN { printf "%.1f", b - a }')
 
-grep -E '^(CHECK|NOTE|TRAVD_VM_)' "$log.txt" || true
+grep -E '^(CHECK|NOTE|DAEMON|TRAVD_VM_)' "$log.txt" || true
 boot_s="$(sed -n 's/.*TRAVD_VM_BOOTED uptime_s=\([0-9.]*\).*/\1/p' "$log.txt" | head -n 1)"
 test_time_s="$(sed -n 's/.*TRAVD_VM_TEST_TIME \([0-9.]*\) s.*/\1/p' "$log.txt" | head -n 1)"
 echo "VM timing: wall ${wall_s}s for qemu start to power-off; guest uptime at /init ${boot_s:-?}s; test ${test_time_s:-?}s (qemu rc $qemu_rc)"

@@ -1,0 +1,140 @@
+// Inputs of the whole-daemon tests: a simulated sequence from travd-sim, the
+// daemon's TOML config, and the daemon process with systemd's environment.
+//
+// Contract:
+//  - The binaries come from compile definitions set by tests/daemon/
+//    CMakeLists.txt (TRAVD_DTEST_TRAVD, TRAVD_DTEST_SIM, TRAVD_DTEST_SHM_PROBE,
+//    TRAVD_DTEST_FAKENECT_DIR), so the test always runs the travd of its own
+//    build tree.
+//  - run_sim() writes a sequence or fails the test (REQUIRE) with the
+//    simulator's stderr.
+//  - DaemonConfig's fields are the few keys the tests vary; to_toml() writes
+//    only keys of the daemon spec (config/default.toml), everything else keeps
+//    its default.
+//  - wait_for_ready() stops waiting as soon as the daemon has exited.
+//  - unique_shm_name() differs per process and call, so concurrent ctest runs
+//    never share a segment.
+#pragma once
+
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "daemon/daemon_harness.hpp"
+
+namespace travd::daemon_test {
+
+inline const char* const kTravdBinary = TRAVD_DTEST_TRAVD;
+inline const char* const kSimBinary = TRAVD_DTEST_SIM;
+inline const char* const kShmProbeBinary = TRAVD_DTEST_SHM_PROBE;
+inline const char* const kFakenectDir = TRAVD_DTEST_FAKENECT_DIR;
+
+inline std::string unique_shm_name() {
+  static std::atomic<int> counter{0};
+  return "/travd_dtest_" + std::to_string(::getpid()) + "_" + std::to_string(++counter);
+}
+
+// Figures for the report: printed so `ctest -V` and the CI log show them.
+inline void report_figure(const std::string& test, const std::string& text) {
+  std::printf("[daemon figures] %s: %s\n", test.c_str(), text.c_str());
+  std::fflush(stdout);
+}
+
+// travd-sim with the given extra arguments into out_dir.
+inline void run_sim(const ScratchDir& scratch, const std::string& out_dir, const std::vector<std::string>& args) {
+  std::vector<std::string> argv{kSimBinary, "--out", out_dir, "--no-ground-truth"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  ChildProcess sim(argv, clean_environment(), scratch.file("sim.out"), scratch.file("sim.err"));
+  const auto status = sim.wait_for(std::chrono::seconds(60));
+  INFO("travd-sim stderr: " << read_text_file(scratch.file("sim.err")));
+  REQUIRE(status.has_value());
+  REQUIRE(exit_code(*status) == 0);
+}
+
+struct DaemonTestConfig {
+  std::string source = "replay";  // daemon.source
+  std::string gravity = "replay";
+  std::string pose_source = "replay";
+  std::string sequence_dir;
+  bool loop = false;
+  std::string shm_name;
+  int window_cells = 120;
+  bool udp_enabled = false;
+  std::uint16_t udp_port = 0;
+  std::string status_socket;
+  std::string accel_axes_in_camera = "x,y,z";
+  double camera_z_m = 0.0;
+  double initial_backoff_s = 0.5;
+  std::string extra;  // appended verbatim (more tables)
+
+  [[nodiscard]] std::string to_toml() const {
+    std::string t;
+    t += "# written by test_daemon_whole\n";
+    t += "[daemon]\n";
+    t += "source = \"" + source + "\"\n";
+    t += "gravity = \"" + gravity + "\"\n";
+    t += "\n[replay]\n";
+    t += "sequence_dir = \"" + sequence_dir + "\"\n";
+    t += "pacing = \"realtime\"\n";
+    t += std::string("loop = ") + (loop ? "true" : "false") + "\n";
+    t += "\n[kinect]\n";
+    t += "accel_axes_in_camera = \"" + accel_axes_in_camera + "\"\n";
+    t += "initial_backoff_s = " + std::to_string(initial_backoff_s) + "\n";
+    t += "\n[pose]\n";
+    t += "source = \"" + pose_source + "\"\n";
+    t += "camera_z_m = " + std::to_string(camera_z_m) + "\n";
+    t += "\n[shm]\n";
+    t += "name = \"" + shm_name + "\"\n";
+    t += "width_cells = " + std::to_string(window_cells) + "\n";
+    t += "height_cells = " + std::to_string(window_cells) + "\n";
+    t += "\n[udp]\n";
+    t += std::string("enabled = ") + (udp_enabled ? "true" : "false") + "\n";
+    t += "host = \"127.0.0.1\"\n";
+    t += "port = " + std::to_string(udp_enabled ? udp_port : 47200) + "\n";
+    t += "width_cells = " + std::to_string(window_cells) + "\n";
+    t += "height_cells = " + std::to_string(window_cells) + "\n";
+    t += "\n[status]\n";
+    t += "socket_path = \"" + status_socket + "\"\n";
+    t += extra;
+    return t;
+  }
+};
+
+// `travd run --config config_path` with NOTIFY_SOCKET (and WATCHDOG_USEC when
+// watchdog_usec > 0) set as systemd would, plus extra environment entries.
+inline std::vector<std::string> daemon_environment(const NotifySink* notify, long watchdog_usec,
+                                                   const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> env = clean_environment();
+  if (notify != nullptr) env.push_back("NOTIFY_SOCKET=" + notify->address());
+  if (watchdog_usec > 0) env.push_back("WATCHDOG_USEC=" + std::to_string(watchdog_usec));
+  env.insert(env.end(), extra.begin(), extra.end());
+  return env;
+}
+
+// TRAVD_DTEST_TRAVD_BINARY in the environment runs the tests against another
+// travd (an installed one); by default they run this build tree's.
+inline std::vector<std::string> daemon_argv(const std::string& config_path) {
+  const char* other = std::getenv("TRAVD_DTEST_TRAVD_BINARY");
+  return {other != nullptr && *other != '\0' ? other : kTravdBinary, "run", "--config", config_path};
+}
+
+// READY=1's arrival time; gives up early when the daemon has exited.
+inline std::optional<Clock::time_point> wait_for_ready(const NotifySink& notify, ChildProcess& daemon,
+                                                       std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    if (auto at = notify.wait_for_line("READY=1", std::chrono::milliseconds(50))) return at;
+    if (!daemon.running() || Clock::now() >= deadline) {
+      return notify.wait_for_line("READY=1", std::chrono::milliseconds(0));
+    }
+  }
+}
+
+}  // namespace travd::daemon_test
