@@ -20,6 +20,7 @@
 #include "core/triple_buffer.hpp"
 #include "daemon/depth_source.hpp"
 #include "daemon/frame_pool.hpp"
+#include "daemon/gravity_choice.hpp"
 #include "fuse/traversability_map.hpp"
 #include "grid/sparse_grid.hpp"
 #include "label/drop_edges.hpp"
@@ -434,20 +435,10 @@ void Daemon::Impl::pick_gravity(FrameSlot& slot) {
   // Kinect accelerometer); the IMU, when configured, takes precedence.
   slot.gravity_stale = false;
   if (can) {
-    const GravityEstimate imu = can->gravity_lock_free(CanImuReader::monotonic_now_s());
-    const bool usable = imu.gravity_cam_mps2.allFinite() && imu.gravity_cam_mps2.norm() > 0.0;
-    const bool fallback = config.daemon.gravity_fallback == "kinect" && slot.gravity_cam.has_value();
-    if (usable && !imu.stale) {
-      slot.gravity_cam = imu.gravity_cam_mps2;
-    } else if (fallback) {
-      slot.gravity_stale = true;  // the Kinect's own reading, flagged: the IMU is the trusted one
-    } else if (usable) {
-      slot.gravity_cam = imu.gravity_cam_mps2;  // held, flagged
-      slot.gravity_stale = true;
-    } else {
-      slot.gravity_cam.reset();
-      slot.gravity_stale = true;
-    }
+    const GravityChoice choice = choose_gravity(can->gravity_lock_free(CanImuReader::monotonic_now_s()),
+                                                slot.gravity_cam, config.daemon.gravity_fallback == "kinect");
+    slot.gravity_cam = choice.gravity_cam;
+    slot.gravity_stale = choice.stale;
   } else if (!slot.gravity_cam) {
     slot.gravity_stale = true;
   }

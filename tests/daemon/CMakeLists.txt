@@ -28,4 +28,4 @@ target_compile_definitions(test_daemon_whole PRIVATE
 add_dependencies(test_daemon_whole travd travd-sim daemon_shm_probe)
 
 # The pipeline in-process (lead's): allocations, drops, staleness, stop, progress.
-travd_test(daemon_pipeline SOURCES test_pipeline.cpp DEPS travd_daemon)
+travd_test(daemon_pipeline SOURCES test_pipeline.cpp test_gravity_choice.cpp DEPS travd_daemon)

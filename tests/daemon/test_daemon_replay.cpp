@@ -470,6 +470,25 @@ TEST_CASE("travd run at the end of a replay without loop: the last map stays, fl
   CHECK(final_map->capture_time_ns == last_frame->capture_time_ns);
 }
 
+namespace {
+
+// Runs the daemon on a config that must fail at start-up: its exit code and stderr.
+std::pair<int, std::string> run_failing_start(ScratchDir& scratch, NotifySink& notify, const std::string& config_path) {
+  ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec), scratch.file("travd.out"),
+                      scratch.file("travd.err"));
+  const auto status = daemon.wait_for(10000ms);
+  REQUIRE(status.has_value());
+  return {exit_code(*status), read_text_file(scratch.file("travd.err"))};
+}
+
+bool shm_segment_exists(const std::string& name) {
+  const int fd = ::shm_open(name.c_str(), O_RDONLY, 0);
+  if (fd >= 0) ::close(fd);
+  return fd >= 0;
+}
+
+}  // namespace
+
 TEST_CASE("travd run start-up errors: exit 2 naming the file and line or the path, no READY, no segment left",
           "[daemon]") {
   ScratchDir scratch;
@@ -478,13 +497,9 @@ TEST_CASE("travd run start-up errors: exit 2 naming the file and line or the pat
     NotifySink notify(shm.name());
     const std::string config_path = scratch.file("bad.toml");
     write_text_file(config_path, "[daemon]\nsource = \"replay\"\nno_such_key = 1\n");
-    ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec),
-                        scratch.file("travd.out"), scratch.file("travd.err"));
-    const auto status = daemon.wait_for(10000ms);
-    REQUIRE(status.has_value());
-    const std::string err = read_text_file(scratch.file("travd.err"));
+    const auto [code, err] = run_failing_start(scratch, notify, config_path);
     INFO("stderr: " << err);
-    CHECK(exit_code(*status) == 2);
+    CHECK(code == 2);
     CHECK(err.find(config_path + ":3") != std::string::npos);
     CHECK(err.find("no_such_key") != std::string::npos);
     CHECK(notify.lines_starting("READY=1").empty());
@@ -498,19 +513,13 @@ TEST_CASE("travd run start-up errors: exit 2 naming the file and line or the pat
     config.status_socket = scratch.file("status.sock");
     const std::string config_path = scratch.file("travd.toml");
     write_text_file(config_path, config.to_toml());
-    ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec),
-                        scratch.file("travd.out"), scratch.file("travd.err"));
-    const auto status = daemon.wait_for(10000ms);
-    REQUIRE(status.has_value());
-    const std::string err = read_text_file(scratch.file("travd.err"));
+    const auto [code, err] = run_failing_start(scratch, notify, config_path);
     INFO("stderr: " << err);
-    CHECK(exit_code(*status) == 2);
+    CHECK(code == 2);
     CHECK(err.find(config.sequence_dir) != std::string::npos);
     CHECK(notify.lines_starting("READY=1").empty());
     // Nothing half-started stays behind.
-    const int leftover = ::shm_open(shm.name().c_str(), O_RDONLY, 0);
-    if (leftover >= 0) ::close(leftover);
-    CHECK(leftover < 0);
+    CHECK(!shm_segment_exists(shm.name()));
     CHECK(!std::filesystem::exists(config.status_socket));
   }
   SECTION("a status socket that cannot be bound") {
@@ -524,19 +533,13 @@ TEST_CASE("travd run start-up errors: exit 2 naming the file and line or the pat
     config.status_socket = scratch.file("no-such-dir/status.sock");
     const std::string config_path = scratch.file("travd.toml");
     write_text_file(config_path, config.to_toml());
-    ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec),
-                        scratch.file("travd.out"), scratch.file("travd.err"));
-    const auto status = daemon.wait_for(10000ms);
-    REQUIRE(status.has_value());
-    const std::string err = read_text_file(scratch.file("travd.err"));
+    const auto [code, err] = run_failing_start(scratch, notify, config_path);
     INFO("stderr: " << err);
-    CHECK(exit_code(*status) == 2);
+    CHECK(code == 2);
     CHECK(err.find(config.status_socket) != std::string::npos);
     CHECK(err.find("errno 2") != std::string::npos);  // ENOENT, named as the spec asks
     CHECK(notify.lines_starting("READY=1").empty());
-    const int leftover = ::shm_open(shm.name().c_str(), O_RDONLY, 0);
-    if (leftover >= 0) ::close(leftover);
-    CHECK(leftover < 0);
+    CHECK(!shm_segment_exists(shm.name()));
   }
   SECTION("a Kinect source whose fakenect dump does not exist") {
     ShmNameGuard shm(unique_shm_name());

@@ -52,6 +52,7 @@
 #include <vector>
 
 #include "acquire/xsens_can.hpp"
+#include "vm_can_socket.hpp"
 #include "travd/travd_shm.h"
 
 extern char** environ;
@@ -121,50 +122,10 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return tr
 
 // ------------------------------------------------------------------ the IMU
 
-class CanSender {
+// The IMU's stand-in: a send-only raw CAN socket (vm_can_socket.hpp).
+class CanSender : public travd::vmtest::BusSocket {
  public:
-  explicit CanSender(const std::string& interface_name) {
-    fd_ = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-    if (fd_ < 0) return;
-    ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0);  // send only
-    sockaddr_can address{};
-    address.can_family = AF_CAN;
-    address.can_ifindex = static_cast<int>(::if_nametoindex(interface_name.c_str()));
-    if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-  }
-  ~CanSender() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  CanSender(const CanSender&) = delete;
-  CanSender& operator=(const CanSender&) = delete;
-
-  [[nodiscard]] bool ok() const { return fd_ >= 0; }
-
-  // Returns 0 or errno.
-  int send_raw(canid_t can_id, std::uint8_t length, const std::uint8_t* data) const {
-    can_frame raw{};
-    raw.can_id = can_id;
-    raw.len = length;
-    if (data != nullptr) std::memcpy(raw.data, data, std::min<std::size_t>(length, 8));
-    for (int attempt = 0; attempt < 100; ++attempt) {
-      if (::write(fd_, &raw, sizeof(raw)) == static_cast<ssize_t>(sizeof(raw))) return 0;
-      if (errno != ENOBUFS) return errno;
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));  // vcan has no tx queue to wait on
-    }
-    return ENOBUFS;
-  }
-  int send(const travd::CanFrame& frame) const {
-    canid_t id = frame.id;
-    if (frame.extended_id) id |= CAN_EFF_FLAG;
-    if (frame.remote_request) id |= CAN_RTR_FLAG;
-    return send_raw(id, frame.length_bytes, frame.data.data());
-  }
-
- private:
-  int fd_ = -1;
+  explicit CanSender(const std::string& interface_name) : BusSocket(interface_name, false) {}
 };
 
 // Plays the MTi's 100 Hz output group (SampleTime, StatusWord with
