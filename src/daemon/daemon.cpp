@@ -697,7 +697,10 @@ nlohmann::json Daemon::Impl::status_document() const {
   doc["state"] = stopped ? "stopping" : (first_map_published.load() ? "running" : "starting");
   const std::uint32_t bits = published_degraded_bits.load(std::memory_order_relaxed);
   doc["degraded"] = {{"bits", bits}, {"reasons", degraded_reasons(bits)}};
-  std::uint64_t dropped = pool_exhausted.get();
+  // Frames a stage skipped for a newer one. Episodes of a full pool are
+  // counted apart: the frames lost then never reached the daemon (the
+  // driver drops them and counts them in source/kinect).
+  std::uint64_t dropped = 0;
   for (const StageStats& st : stats) dropped += st.dropped.get();
   doc["frames"] = {{"acquired", frames_acquired.get()},
                    {"processed", frames_fused.get()},
