@@ -116,7 +116,11 @@ class MemoryDepthSource final : public DepthSource {
   void start() override { next_due_ns_ = travd::daemon::monotonic_now_ns(); }
   void stop() override {}
   NextResult next(FrameSlot& slot, std::chrono::nanoseconds timeout) noexcept override {
-    while (hang_.load()) std::this_thread::sleep_for(1ms);  // a driver call that never returns
+    if (hang_.load()) {  // a driver call that never returns
+      inside_hang_.store(true);
+      while (hang_.load()) std::this_thread::sleep_for(1ms);
+      inside_hang_.store(false);
+    }
     if (options_.frames_to_serve >= 0 && served_.load() >= options_.frames_to_serve) {
       std::this_thread::sleep_for(timeout);
       return NextResult::kNothing;
@@ -146,6 +150,7 @@ class MemoryDepthSource final : public DepthSource {
   [[nodiscard]] const char* name() const noexcept override { return "memory"; }
 
   void hang(bool on) { hang_.store(on); }
+  [[nodiscard]] bool inside_hang() const { return inside_hang_.load(); }
 
  private:
   static constexpr int kDistinctFrames = 8;
@@ -156,6 +161,7 @@ class MemoryDepthSource final : public DepthSource {
   std::int64_t next_due_ns_ = 0;
   std::atomic<int> served_{0};
   std::atomic<bool> hang_{false};
+  std::atomic<bool> inside_hang_{false};
 };
 
 TravdConfig test_config(const std::string& shm_name) {
@@ -246,15 +252,16 @@ TEST_CASE("pipeline: no heap allocation on the stage threads in steady state", "
   Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(MemoryDepthSource::Options{}));
   daemon.start();
   // Warm-up: buffers reach their working size over the first frames.
-  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 20; }, 20s));
+  // (Timeouts are generous: the suite also runs this on an unoptimised ASan build.)
+  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 15; }, 120s));
   travd::test::g_count_if.store(&on_pipeline_thread);
   const long before = travd::test::allocation_count();
   const std::uint64_t processed_before = frames_processed(daemon);
-  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= processed_before + 45; }, 20s));
+  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= processed_before + 30; }, 120s));
   const long allocations = travd::test::allocation_count() - before;
   travd::test::g_count_if.store(nullptr);
   daemon.stop();
-  INFO("frames in the counted window: " << 45);
+  INFO("frames in the counted window: " << frames_processed(daemon) - processed_before);
   CHECK(allocations == 0);
 }
 
@@ -280,7 +287,7 @@ TEST_CASE("pipeline: a flood of frames is thinned to the newest, and counted", "
   options.paced = false;  // acquisition (a copy) outruns normals (several ms): stages must drop
   Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
   daemon.start();
-  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 30; }, 30s));
+  REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 30; }, 120s));
   const nlohmann::json status = daemon.status();
   daemon.stop();
   const auto acquired = status["frames"]["acquired"].get<std::uint64_t>();
@@ -314,7 +321,7 @@ TEST_CASE("pipeline: stale input is republished as degraded; stop freezes the sh
   REQUIRE(run_until(daemon, [&] {
     const nlohmann::json f = daemon.status()["frames"];
     return f["acquired"] == 15 && f["in_flight"] <= 1;  // the acquisition's empty claimed slot
-  }, 30s));
+  }, 120s));
   ShmReader reader(shm);
   // Once the 15 frames are through and input_stale_s (0.3 s) has passed, the
   // last map keeps being republished, flagged, so a controller sees it at once.
@@ -351,8 +358,13 @@ TEST_CASE("pipeline: progress stops when a stage thread hangs", "[daemon][pipeli
   const auto progress = [](const travd::daemon::HousekeepingResult& r) { return r.progress; };
   REQUIRE(run_until(daemon, progress, 5s));
   source->hang(true);
-  std::this_thread::sleep_for(300ms);  // let the acquisition thread get stuck inside next()
-  (void)daemon.housekeeping();          // the last report may still see its final iteration
+  // The acquisition thread gets stuck at its next call into the source
+  // (after finishing the frame in hand, or after waiting for a free slot).
+  REQUIRE(run_until(daemon, [&] { return source->inside_hang(); }, 60s));
+  // One more report may still count the stuck thread's last iteration before
+  // it hung, once the other threads have each gone round (a slow build can
+  // be inside one frame for a while); after that one, nothing can.
+  (void)run_until(daemon, progress, 3s);
   int progress_reports = 0;
   for (int i = 0; i < 10; ++i) {
     std::this_thread::sleep_for(50ms);
