@@ -24,7 +24,7 @@ rm -f out/demo/status.sock
 
 echo "== the daemon on the demo drive (config/demo.toml)"
 # The motor controller's side: complete maps received over UDP.
-$bin/tools/travd-udp-recv/travd-udp-recv --port 47201 --bind 127.0.0.1 --count 5 >out/demo/udp.txt 2>&1 &
+timeout 30 $bin/tools/travd-udp-recv/travd-udp-recv --port 47201 --bind 127.0.0.1 --count 5 >out/demo/udp.txt 2>&1 &
 udp_pid=$!
 $bin/src/app/travd run --config config/demo.toml 2>out/demo/travd.log &
 travd_pid=$!
@@ -41,7 +41,7 @@ d = json.load(sys.stdin)
 print("state:", d["state"], "| frames/s: %.1f" % d["frames"]["rate_hz"], "| published:", d["frames"]["published"],
       "| dropped:", d["frames"]["dropped"], "| degraded:", d["degraded"]["reasons"] or "no")
 lat = d["latency"]["arrival_to_publish"]
-print("frame arrival -> map published: p50 %.1f ms, p99 %.1f ms" % (lat["p50_ms"], lat["p99_ms"]))
+print("frame arrival -> map published: p50 %.1f ms, p99 %.1f ms" % (lat["p50_ms"] or 0, lat["p99_ms"] or 0))
 print("map window:", d["map"]["traversable"], "traversable,", d["map"]["non_traversable"], "non-traversable,",
       d["map"]["unknown"], "unknown cells")'
 $bin/tools/travctl/travctl --socket out/demo/status.sock snapshot out/demo/snapshot.png
