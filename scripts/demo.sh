@@ -53,7 +53,7 @@ tail -3 out/demo/udp.txt
 sleep 2
 kill -TERM $travd_pid
 wait $travd_pid
-echo "-- daemon log"
+echo "-- daemon log (the UDP receiver above left after 5 maps; the daemon counts the refused sends since)"
 cat out/demo/travd.log
 trap - EXIT
 
