@@ -66,8 +66,9 @@ TEST_CASE("travctl status, snapshot and unreachable daemon", "[status][travctl]"
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   REQUIRE(bytes.size() > 24);
   CHECK(bytes.substr(1, 3) == "PNG");
-  CHECK(big_endian_u32(bytes, 16) == 9u);  // IHDR width
-  CHECK(big_endian_u32(bytes, 20) == 4u);  // IHDR height
+  // 9 x 4 cells, each drawn 8 px square (the cap of map_png_pixels_per_cell).
+  CHECK(big_endian_u32(bytes, 16) == 72u);  // IHDR width
+  CHECK(big_endian_u32(bytes, 20) == 32u);  // IHDR height
 
   // watch never ends by itself; coreutils timeout ends it after a few updates.
   const Run watch = run("--socket " + config.socket_path + " watch --period-ms 20", dir, "timeout 0.3 ");

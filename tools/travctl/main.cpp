@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "io/map_files.hpp"
 #include "io/png.hpp"
 #include "status/status_server.hpp"
 
@@ -113,20 +114,25 @@ void write_snapshot_png(const nlohmann::json& reply, const std::string& png_path
       {40, 170, 40},    // 2 traversable
       {210, 30, 30},    // 3 non-traversable
   }};
-  std::vector<std::uint8_t> rgb(cells->size() * 3);
-  for (int row = 0; row < height; ++row) {
+  // Each cell a square of pixels, as travd's map.png, so a 200 x 200 window
+  // is a picture one can read rather than a thumbnail.
+  const int scale = travd::map_png_pixels_per_cell(width, height);
+  const int image_width = width * scale;
+  const int image_height = height * scale;
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(image_width) * static_cast<std::size_t>(image_height) * 3);
+  for (int y = 0; y < image_height; ++y) {
     // Snapshot row 0 is the lowest y; image row 0 is the top.
-    const auto source_row = static_cast<std::size_t>(height - 1 - row);
-    for (int column = 0; column < width; ++column) {
-      const std::size_t source = source_row * static_cast<std::size_t>(width) + static_cast<std::size_t>(column);
+    const auto source_row = static_cast<std::size_t>(height - 1 - y / scale);
+    for (int x = 0; x < image_width; ++x) {
+      const std::size_t source = source_row * static_cast<std::size_t>(width) + static_cast<std::size_t>(x / scale);
       const std::size_t target =
-          static_cast<std::size_t>(row) * static_cast<std::size_t>(width) + static_cast<std::size_t>(column);
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(image_width) + static_cast<std::size_t>(x);
       const std::uint8_t state = (*cells)[source];
       const auto& colour = kColours[state < kColours.size() ? state : 1];
       std::copy(colour.begin(), colour.end(), rgb.begin() + static_cast<std::ptrdiff_t>(3 * target));
     }
   }
-  travd::write_png_rgb8(png_path, width, height, rgb.data());
+  travd::write_png_rgb8(png_path, image_width, image_height, rgb.data());
 }
 
 }  // namespace
