@@ -137,4 +137,21 @@ inline std::optional<Clock::time_point> wait_for_ready(const NotifySink& notify,
   }
 }
 
+// Sends signal_number (SIGTERM / SIGINT) and checks the clean stop every
+// daemon test expects: exit status 0 within a second. Returns when the signal
+// was sent, for timing what follows.
+inline Clock::time_point stop_cleanly(ChildProcess& daemon, int signal_number, const char* signal_name,
+                                      const std::string& test) {
+  const auto sent_at = Clock::now();
+  daemon.send_signal(signal_number);
+  const auto wait_status = daemon.wait_for(std::chrono::milliseconds(3000));
+  REQUIRE(wait_status.has_value());
+  const double exit_after_s = seconds_between(sent_at, *daemon.exited_at());
+  report_figure(test, "exit " + std::to_string(exit_code(*wait_status)) + " after " + signal_name + " in " +
+                          std::to_string(exit_after_s) + " s");
+  CHECK(exit_code(*wait_status) == 0);
+  CHECK(exit_after_s < 1.0);
+  return sent_at;
+}
+
 }  // namespace travd::daemon_test

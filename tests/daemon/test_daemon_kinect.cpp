@@ -178,15 +178,7 @@ TEST_CASE("travd run on fakenect: gravity from the Kinect accelerometer, maps in
 
   ShmView held(shm.name());
   REQUIRE(held.valid());
-  const auto sigterm_at = Clock::now();
-  daemon.send_signal(SIGTERM);
-  const auto wait_status = daemon.wait_for(3000ms);
-  REQUIRE(wait_status.has_value());
-  const double exit_after_s = seconds_between(sigterm_at, *daemon.exited_at());
-  report_figure(test, "exit " + std::to_string(exit_code(*wait_status)) + " after SIGTERM in " +
-                          std::to_string(exit_after_s) + " s");
-  CHECK(exit_code(*wait_status) == 0);
-  CHECK(exit_after_s < 1.0);
+  (void)stop_cleanly(daemon, SIGTERM, "SIGTERM", test);
   CHECK(notify.wait_for_line("STOPPING=1", 200ms).has_value());
   CHECK((held.live_sequence_word() & 1u) == 0u);
   CHECK((held.live_degraded_bits() & TRAVD_SHM_DEGRADED_WRITER_STOPPED) != 0u);

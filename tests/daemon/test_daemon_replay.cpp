@@ -261,15 +261,7 @@ TEST_CASE("travd run on a replay: ready after the first map, shm and UDP agree, 
   CHECK(served.pose.source == "replay");
 
   // --- SIGTERM: STOPPING=1, exit 0 within a second, the segment left consistent.
-  const auto sigterm_at = Clock::now();
-  daemon.send_signal(SIGTERM);
-  const auto wait_status = daemon.wait_for(3000ms);
-  REQUIRE(wait_status.has_value());
-  const double exit_after_s = seconds_between(sigterm_at, *daemon.exited_at());
-  report_figure(test, "exit " + std::to_string(exit_code(*wait_status)) + " after SIGTERM in " +
-                          std::to_string(exit_after_s) + " s");
-  CHECK(exit_code(*wait_status) == 0);
-  CHECK(exit_after_s < 1.0);
+  const auto sigterm_at = stop_cleanly(daemon, SIGTERM, "SIGTERM", test);
   const auto stopping_at = notify.wait_for_line("STOPPING=1", 200ms);
   REQUIRE(stopping_at.has_value());
   report_figure(test, "STOPPING=1 " + std::to_string(seconds_between(sigterm_at, *stopping_at)) + " s after SIGTERM");
@@ -453,15 +445,7 @@ TEST_CASE("travd run at the end of a replay without loop: the last map stays, fl
   // held across the stop shows the final map, consistent and marked stopped.
   ShmView held(shm.name());
   REQUIRE(held.valid());
-  const auto sigint_at = Clock::now();
-  daemon.send_signal(SIGINT);
-  const auto wait_status = daemon.wait_for(3000ms);
-  REQUIRE(wait_status.has_value());
-  const double exit_after_s = seconds_between(sigint_at, *daemon.exited_at());
-  report_figure(test, "exit " + std::to_string(exit_code(*wait_status)) + " after SIGINT in " +
-                          std::to_string(exit_after_s) + " s");
-  CHECK(exit_code(*wait_status) == 0);
-  CHECK(exit_after_s < 1.0);
+  (void)stop_cleanly(daemon, SIGINT, "SIGINT", test);
   CHECK(notify.wait_for_line("STOPPING=1", 200ms).has_value());
   CHECK((held.live_sequence_word() & 1u) == 0u);
   CHECK((held.live_degraded_bits() & TRAVD_SHM_DEGRADED_WRITER_STOPPED) != 0u);
