@@ -213,6 +213,7 @@ struct Daemon::Impl {
   std::unique_ptr<CanImuReader> can;
   std::unique_ptr<pose::PoseSource> pose_source;
   bool no_pose_source = false;  // pose.source = "none"
+  bool gravity_fallback_to_source = false;  // daemon.gravity_fallback = "kinect", read once
   FramePool pool;
 
   // Per-stage work objects, each touched by its own thread only.
@@ -363,6 +364,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
 
   pose_source = pose::make_pose_source(pose_config(c));
   no_pose_source = c.pose.source == "none";
+  gravity_fallback_to_source = c.daemon.gravity_fallback == "kinect";
   if (c.daemon.gravity == "imu") can = std::make_unique<CanImuReader>(can_config(c));
 
   if (c.shm.enabled) {
@@ -436,7 +438,7 @@ void Daemon::Impl::pick_gravity(FrameSlot& slot) {
   slot.gravity_stale = false;
   if (can) {
     const GravityChoice choice = choose_gravity(can->gravity_lock_free(CanImuReader::monotonic_now_s()),
-                                                slot.gravity_cam, config.daemon.gravity_fallback == "kinect");
+                                                slot.gravity_cam, gravity_fallback_to_source);
     slot.gravity_cam = choice.gravity_cam;
     slot.gravity_stale = choice.stale;
   } else if (!slot.gravity_cam) {
