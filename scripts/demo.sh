@@ -44,6 +44,8 @@ lat = d["latency"]["arrival_to_publish"]
 print("frame arrival -> map published: p50 %.1f ms, p99 %.1f ms" % (lat["p50_ms"] or 0, lat["p99_ms"] or 0))
 print("map window:", d["map"]["traversable"], "traversable,", d["map"]["non_traversable"], "non-traversable,",
       d["map"]["unknown"], "unknown cells")'
+echo "-- travctl gravity (the check of the camera mounting)"
+$bin/tools/travctl/travctl --socket out/demo/status.sock gravity
 $bin/tools/travctl/travctl --socket out/demo/status.sock snapshot out/demo/snapshot.png
 echo "-- the motion controller's view (travd-shm-read, C header only)"
 $bin/tools/travd-shm-read/travd-shm-read /travd_demo --once | head -12

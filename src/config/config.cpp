@@ -203,7 +203,12 @@ const std::array kFields = {
           "streaming without a depth frame for this long counts as a lost device"},
     Field{TRAVD_CONFIG_KEY(kinect, accel_period_s), open_closed(0.0, 60.0), "s", "accelerometer read interval"},
     Field{TRAVD_CONFIG_KEY(kinect, accel_axes_in_camera), {}, "",
-          "camera-frame direction of accelerometer axes x,y,z (signed permutation)", "", valid_axes},
+          "camera-frame direction of accelerometer axes x,y,z (signed permutation; a real Kinect v1: -x,-y,z)", "",
+          valid_axes},
+    Field{TRAVD_CONFIG_KEY(kinect, fx_px), closed(100.0, 2000.0), "px", "IR depth camera focal length x (640x480)"},
+    Field{TRAVD_CONFIG_KEY(kinect, fy_px), closed(100.0, 2000.0), "px", "IR depth camera focal length y (640x480)"},
+    Field{TRAVD_CONFIG_KEY(kinect, cx_px), closed(0.0, 639.0), "px", "IR depth camera principal point x"},
+    Field{TRAVD_CONFIG_KEY(kinect, cy_px), closed(0.0, 479.0), "px", "IR depth camera principal point y"},
     // [can]
     Field{TRAVD_CONFIG_KEY(can, interface), {}, "", "SocketCAN interface of the IMU", "", not_empty},
     Field{TRAVD_CONFIG_KEY(can, stale_after_s), open_closed(0.0, 60.0), "s",
@@ -235,6 +240,12 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_KEY(pose, camera_z_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, up"},
     Field{TRAVD_CONFIG_KEY(pose, camera_yaw_deg), closed(-180.0, 180.0), "deg",
           "heading of the camera's horizontal forward relative to base x"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_pitch_down_min_deg), closed(-90.0, 90.0), "deg",
+          "least pitch below the horizon the mount allows; gravity implying less is not used"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_pitch_down_max_deg), closed(-90.0, 90.0), "deg",
+          "greatest pitch below the horizon the mount allows"},
+    Field{TRAVD_CONFIG_KEY(pose, camera_roll_max_deg), closed(0.0, 180.0), "deg",
+          "greatest roll about the optical axis the mount allows (upside down = 180)"},
     // [shm]
     Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
     Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", "", valid_shm_name},
@@ -306,6 +317,13 @@ const std::array kRelations = {
                return "0.5 - fuse.unknown_band (" + format_number(0.5 - c.fuse.unknown_band) +
                       ") must be > fuse.min_probability (" + format_number(c.fuse.min_probability) +
                       "), else no cell can become traversable";
+             }},
+    Relation{{"pose.camera_pitch_down_min_deg", "pose.camera_pitch_down_max_deg"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.pose.camera_pitch_down_min_deg < c.pose.camera_pitch_down_max_deg) return {};
+               return "pose.camera_pitch_down_min_deg (" + format_number(c.pose.camera_pitch_down_min_deg) +
+                      " deg) must be < pose.camera_pitch_down_max_deg (" +
+                      format_number(c.pose.camera_pitch_down_max_deg) + " deg)";
              }},
     Relation{{"kinect.initial_backoff_s", "kinect.max_backoff_s"},
              [](const TravdConfig& c) -> std::string {

@@ -32,6 +32,7 @@
 #include <Eigen/Core>
 
 #include "fuse/traversability_map.hpp"
+#include "kinect/kinect_calibration.hpp"
 #include "normals/normals.hpp"
 
 namespace travd {
@@ -83,7 +84,15 @@ struct KinectConfig {
   // Camera-frame direction of each accelerometer axis x, y, z, as a signed
   // permutation ("x,y,z" = the same axes, "z,-x,-y" = accelerometer x is the
   // camera's z, ...). The reading is specific force (+g up at rest).
-  std::string accel_axes_in_camera = "x,y,z";
+  // Default: the real Kinect v1's axes (kinect/kinect_calibration.hpp).
+  std::string accel_axes_in_camera = kinect::kAccelAxesInCamera;
+  // Pinhole intrinsics of the IR depth image at 640x480 (libfreenect's 11-bit
+  // depth is not registered to the colour camera). Default: N. Burrus's
+  // published Kinect v1 IR calibration; see the README to calibrate a unit.
+  double fx_px = kinect::kIrFxPx;
+  double fy_px = kinect::kIrFyPx;
+  double cx_px = kinect::kIrCxPx;
+  double cy_px = kinect::kIrCyPx;
 };
 
 // Xsens MTi IMU over SocketCAN (daemon.gravity = "imu").
@@ -117,6 +126,13 @@ struct PoseConfig {
   double camera_y_m = 0.0;
   double camera_z_m = 0.0;
   double camera_yaw_deg = 0.0;
+  // What the mount allows: a gravity estimate implying a camera pitched
+  // outside [min, max] below the horizon, or rolled by more than
+  // camera_roll_max_deg (upside down is +-180), is not used; the frame is
+  // flagged pose_unreliable (core/geometry.hpp defines pitch and roll).
+  double camera_pitch_down_min_deg = -30.0;
+  double camera_pitch_down_max_deg = 70.0;
+  double camera_roll_max_deg = 45.0;
 };
 
 // POSIX shared-memory map for the motion controller (include/travd/travd_shm.h).

@@ -44,4 +44,17 @@ double gravity_disagreement_deg(const CameraToMap& camera_to_map, const Eigen::V
   return std::acos(c) * 180.0 / M_PI;
 }
 
+CameraTilt camera_tilt_from_gravity(const Eigen::Vector3d& gravity_cam) {
+  const double norm = gravity_cam.norm();
+  CameraTilt tilt;
+  if (!std::isfinite(norm) || norm < 1e-9) {
+    tilt.pitch_down_deg = tilt.roll_deg = std::numeric_limits<double>::quiet_NaN();
+    return tilt;
+  }
+  const Eigen::Vector3d g = gravity_cam / norm;
+  tilt.pitch_down_deg = std::asin(std::clamp(g.z(), -1.0, 1.0)) * 180.0 / M_PI;
+  tilt.roll_deg = std::atan2(g.x(), g.y()) * 180.0 / M_PI;
+  return tilt;
+}
+
 }  // namespace travd

@@ -22,4 +22,19 @@ std::optional<Eigen::Matrix3d> gravity_aligned_rotation(const Eigen::Vector3d& g
 // gravity implied by a camera-to-map pose whose map z is up, in degrees.
 double gravity_disagreement_deg(const CameraToMap& camera_to_map, const Eigen::Vector3d& gravity_cam);
 
+// The camera's attitude that a gravity vector (camera frame, pointing down)
+// implies, in degrees:
+//   pitch_down_deg  angle of the optical axis below the horizon, asin(g_z/|g|):
+//                   0 level, +90 looking straight down, < 0 looking up;
+//   roll_deg        rotation about the optical axis, atan2(g_x, g_y): 0 with
+//                   the image upright, > 0 when the camera's right side (+x)
+//                   is the lower one, +-180 upside down.
+// A level, upright camera has gravity (0, +g, 0): pitch 0, roll 0. NaN for
+// an unusable vector.
+struct CameraTilt {
+  double pitch_down_deg = 0.0;
+  double roll_deg = 0.0;
+};
+CameraTilt camera_tilt_from_gravity(const Eigen::Vector3d& gravity_cam);
+
 }  // namespace travd

@@ -111,6 +111,16 @@ struct MapSummary {
   udp::UdpSenderCounters udp;        // the sender's counters belong to the fuse thread: a copy
 };
 
+// The gravity the acquisition thread chose for its latest frame, for the
+// status (triple-buffered to housekeeping).
+struct GravityReport {
+  GravityOrigin origin = GravityOrigin::kNone;
+  Eigen::Vector3d gravity_cam = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  std::int64_t reading_time_ns = 0;
+  GravityCheck check;  // verdict kUnusable while there is no gravity
+  bool present = false;
+};
+
 // Names of TRAVD_SHM_DEGRADED_* bits, for status and logs.
 std::vector<std::string> degraded_reasons(std::uint32_t bits) {
   std::vector<std::string> reasons;
@@ -136,6 +146,32 @@ nlohmann::json histogram_json(const rt::LatencyHistogram& histogram) {
     out["max_ms"] = nullptr;
     out["mean_ms"] = nullptr;
   }
+  return out;
+}
+
+nlohmann::json finite_or_null(double value) { return std::isfinite(value) ? nlohmann::json(value) : nullptr; }
+
+// The gravity of the latest frame: what an engineer checks the mounting with.
+std::string origin_name(GravityOrigin origin, const char* source_name) {
+  if (origin == GravityOrigin::kSource) return source_name;
+  if (origin == GravityOrigin::kSourceFallback) return std::string(source_name) + "_fallback";
+  return to_string(origin);
+}
+
+nlohmann::json gravity_in_use_json(const GravityReport& g, const char* source_name, std::int64_t now_ns) {
+  const std::string from = origin_name(g.origin, source_name);
+  nlohmann::json out = {{"from", from}, {"verdict", to_string(g.check.verdict)}, {"used", g.present && g.check.plausible()}};
+  if (!g.present) {
+    out["gravity_cam_mps2"] = nullptr;
+    out["pitch_down_deg"] = nullptr;
+    out["roll_deg"] = nullptr;
+    out["age_s"] = nullptr;
+    return out;
+  }
+  out["gravity_cam_mps2"] = {g.gravity_cam.x(), g.gravity_cam.y(), g.gravity_cam.z()};
+  out["pitch_down_deg"] = finite_or_null(g.check.tilt.pitch_down_deg);
+  out["roll_deg"] = finite_or_null(g.check.tilt.roll_deg);
+  out["age_s"] = static_cast<double>(now_ns - g.reading_time_ns) * 1e-9;
   return out;
 }
 
@@ -214,6 +250,7 @@ struct Daemon::Impl {
   std::unique_ptr<pose::PoseSource> pose_source;
   bool no_pose_source = false;  // pose.source = "none"
   bool gravity_fallback_to_source = false;  // daemon.gravity_fallback = "kinect", read once
+  MountLimits mount_limits;
   FramePool pool;
 
   // Per-stage work objects, each touched by its own thread only.
@@ -237,7 +274,8 @@ struct Daemon::Impl {
 
   // Counters shared across threads, each on its own line.
   rt::RelaxedCounter frames_acquired, pool_exhausted, bad_frames, frames_without_gravity, frames_without_pose,
-      frames_unreliable_pose, frames_fused, maps_published, republished_stale, publish_errors;
+      frames_unreliable_pose, frames_fused, maps_published, republished_stale, publish_errors,
+      frames_gravity_implausible;
   alignas(64) std::atomic<std::int64_t> last_arrival_ns{0};
   alignas(64) std::atomic<std::int64_t> last_drop_ns{std::numeric_limits<std::int64_t>::min() / 2};
   alignas(64) std::atomic<std::uint32_t> published_degraded_bits{0};
@@ -253,6 +291,7 @@ struct Daemon::Impl {
   std::uint32_t last_frame_bits = 0;
   bool have_published = false;
   TripleBuffer<MapSummary> summary;
+  TripleBuffer<GravityReport> gravity_report;  // acquire thread -> housekeeping
   std::vector<std::uint8_t> snapshot_states;  // fuse thread's current snapshot window
   std::int32_t snapshot_min_ix = 0;
   std::int32_t snapshot_min_iy = 0;
@@ -277,6 +316,8 @@ struct Daemon::Impl {
   std::string logged_source_state;
   std::uint64_t logged_can_errors = 0;
   bool logged_gravity_stale = false;
+  GravityReport latest_gravity;  // housekeeping's copy of gravity_report
+  GravityVerdict logged_gravity_verdict = GravityVerdict::kPlausible;
   mutable CanControllerDiagnostics controller_cache;
   mutable std::int64_t controller_queried_ns = std::numeric_limits<std::int64_t>::min() / 2;
   PublishedSnapshot<nlohmann::json> published_status;
@@ -365,6 +406,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
   pose_source = pose::make_pose_source(pose_config(c));
   no_pose_source = c.pose.source == "none";
   gravity_fallback_to_source = c.daemon.gravity_fallback == "kinect";
+  mount_limits = {c.pose.camera_pitch_down_min_deg, c.pose.camera_pitch_down_max_deg, c.pose.camera_roll_max_deg};
   if (c.daemon.gravity == "imu") can = std::make_unique<CanImuReader>(can_config(c));
 
   if (c.shm.enabled) {
@@ -434,16 +476,37 @@ void Daemon::Impl::run_stage_thread(std::size_t slot, void (Impl::*loop)()) {
 
 void Daemon::Impl::pick_gravity(FrameSlot& slot) {
   // slot.gravity_cam holds what the source itself measured (replay file or
-  // Kinect accelerometer); the IMU, when configured, takes precedence.
+  // Kinect accelerometer, read with the frame); the IMU, when configured,
+  // takes precedence.
   slot.gravity_stale = false;
+  slot.gravity_time_ns = slot.arrival_time_ns;
+  GravityOrigin origin = slot.gravity_cam ? GravityOrigin::kSource : GravityOrigin::kNone;
   if (can) {
-    const GravityChoice choice = choose_gravity(can->gravity_lock_free(CanImuReader::monotonic_now_s()),
-                                                slot.gravity_cam, gravity_fallback_to_source);
+    const double now_s = CanImuReader::monotonic_now_s();
+    const GravityEstimate imu = can->gravity_lock_free(now_s);
+    const GravityChoice choice = choose_gravity(imu, slot.gravity_cam, gravity_fallback_to_source);
     slot.gravity_cam = choice.gravity_cam;
     slot.gravity_stale = choice.stale;
+    origin = origin_of(choice);
+    if ((origin == GravityOrigin::kImu || origin == GravityOrigin::kImuHeld) && std::isfinite(imu.age_s)) {
+      slot.gravity_time_ns = static_cast<std::int64_t>((now_s - imu.age_s) * 1e9);
+    }
   } else if (!slot.gravity_cam) {
     slot.gravity_stale = true;
   }
+  GravityReport& report = gravity_report.back();
+  report.origin = origin;
+  report.reading_time_ns = slot.gravity_time_ns;
+  report.present = slot.gravity_cam.has_value();
+  report.gravity_cam = slot.gravity_cam.value_or(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  report.check = report.present ? check_gravity_against_mount(*slot.gravity_cam, mount_limits) : GravityCheck{};
+  if (report.present && !report.check.plausible()) {
+    // Not used: a frame labelled with it would be wrong everywhere.
+    slot.gravity_cam.reset();
+    slot.gravity_stale = true;
+    frames_gravity_implausible.add();
+  }
+  gravity_report.publish();
   gravity_stale_now.store(slot.gravity_stale, std::memory_order_relaxed);
 }
 
@@ -735,7 +798,13 @@ nlohmann::json Daemon::Impl::status_document() const {
 
   nlohmann::json gravity = {{"source", config.daemon.gravity},
                             {"fallback", config.daemon.gravity_fallback},
-                            {"stale", gravity_stale_now.load(std::memory_order_relaxed)}};
+                            {"stale", gravity_stale_now.load(std::memory_order_relaxed)},
+                            {"in_use", gravity_in_use_json(latest_gravity, source->name(), now_ns)},
+                            {"mount_limits",
+                             {{"pitch_down_min_deg", mount_limits.pitch_down_min_deg},
+                              {"pitch_down_max_deg", mount_limits.pitch_down_max_deg},
+                              {"roll_max_deg", mount_limits.roll_max_deg}}},
+                            {"implausible_frames", frames_gravity_implausible.get()}};
   if (can) {
     const double now_s = CanImuReader::monotonic_now_s();
     const CanImuStatus imu = can->status(now_s);
@@ -832,12 +901,30 @@ void Daemon::Impl::log_counter_changes(const MapSummary& latest) {
     }
   }
   const bool gravity_stale = gravity_stale_now.load(std::memory_order_relaxed);
-  if (gravity_stale != logged_gravity_stale && frames_acquired.get() > 0) {
+  const bool refused = latest_gravity.present && !latest_gravity.check.plausible();  // logged below instead
+  if (gravity_stale != logged_gravity_stale && frames_acquired.get() > 0 && !refused) {
     std::fprintf(stderr, gravity_stale ? "travd: gravity: %s stale%s; map flagged pose_unreliable\n"
                                        : "travd: gravity: %s fresh again%s\n",
                  config.daemon.gravity.c_str(),
                  gravity_stale && config.daemon.gravity_fallback == "kinect" ? ", using the Kinect accelerometer" : "");
     logged_gravity_stale = gravity_stale;
+  }
+  const GravityReport& g = latest_gravity;
+  const GravityVerdict verdict = g.present ? g.check.verdict : GravityVerdict::kPlausible;
+  if (verdict != logged_gravity_verdict) {
+    if (verdict == GravityVerdict::kPlausible) {
+      std::fprintf(stderr, "travd: gravity: plausible again for the mount\n");
+    } else {
+      std::fprintf(stderr,
+                   "travd: gravity: (%.2f, %.2f, %.2f) m/s^2 from %s implies the camera %s (pitched %.1f deg down, "
+                   "rolled %.1f deg; the mount allows %.0f..%.0f deg down, roll <= %.0f deg): not used, map flagged "
+                   "pose_unreliable; check the axes_in_camera keys\n",
+                   g.gravity_cam.x(), g.gravity_cam.y(), g.gravity_cam.z(),
+                   origin_name(g.origin, source->name()).c_str(), to_string(verdict),
+                   g.check.tilt.pitch_down_deg, g.check.tilt.roll_deg, mount_limits.pitch_down_min_deg,
+                   mount_limits.pitch_down_max_deg, mount_limits.roll_max_deg);
+    }
+    logged_gravity_verdict = verdict;
   }
   if (can) {
     const CanImuStatus imu = can->status(CanImuReader::monotonic_now_s());
@@ -937,6 +1024,7 @@ HousekeepingResult Daemon::housekeeping() {
   }
   // One latest() per call: the reference stays valid until the next one.
   const MapSummary& summary = d.summary.latest();
+  d.latest_gravity = d.gravity_report.latest();
   d.log_counter_changes(summary);
 
   const std::int64_t now_ns = monotonic_now_ns();

@@ -46,6 +46,15 @@ const char* to_string(kinect::KinectFault fault) {
   return "?";
 }
 
+Intrinsics ir_intrinsics(const KinectConfig& config) {
+  Intrinsics k = kinect::ir_intrinsics_default();
+  k.fx_px = config.fx_px;
+  k.fy_px = config.fy_px;
+  k.cx_px = config.cx_px;
+  k.cy_px = config.cy_px;
+  return k;
+}
+
 kinect::KinectSourceConfig kinect_config(const TravdConfig& config) {
   kinect::KinectSourceConfig k;
   k.device_index = config.kinect.device_index;
@@ -56,6 +65,7 @@ kinect::KinectSourceConfig kinect_config(const TravdConfig& config) {
   k.max_backoff_s = config.kinect.max_backoff_s;
   k.stall_timeout_s = config.kinect.stall_timeout_s;
   k.accel_period_s = config.kinect.accel_period_s;
+  k.intrinsics = ir_intrinsics(config.kinect);
   return k;
 }
 
@@ -179,7 +189,7 @@ NextResult KinectDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
   slot.arrival_time_ns = slot.capture_time_ns;
   // The accelerometer reads specific force (+g up at rest); gravity is its opposite.
   if (frame.accel_valid) {
-    slot.gravity_cam = -(accel_to_camera_ * frame.accel_mps2);
+    slot.gravity_cam = kinect::gravity_cam_from_accel(accel_to_camera_, frame.accel_mps2);
   } else {
     slot.gravity_cam.reset();
   }

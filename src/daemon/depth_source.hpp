@@ -98,7 +98,7 @@ class KinectDepthSource final : public DepthSource {
   explicit KinectDepthSource(const TravdConfig& config);
   ~KinectDepthSource() override;
 
-  [[nodiscard]] Intrinsics intrinsics() const override { return kinect::KinectSource::intrinsics(); }
+  [[nodiscard]] Intrinsics intrinsics() const override { return source_.intrinsics(); }
   void start() override;  // fakenect: validates FAKENECT_PATH first (InputError)
   void stop() override;
   NextResult next(FrameSlot& slot, std::chrono::nanoseconds timeout) noexcept override;

@@ -40,6 +40,7 @@ struct FrameSlot {
   std::int64_t arrival_time_ns = 0;     // CLOCK_MONOTONIC: when it reached the daemon as a depth image
   std::optional<Eigen::Vector3d> gravity_cam;   // pointing down, camera optical frame; absent = unknown
   bool gravity_stale = false;                    // from a stale source or the fallback
+  std::int64_t gravity_time_ns = 0;              // CLOCK_MONOTONIC of the gravity reading
   std::optional<CameraToMap> ground_truth;       // replay only
   CameraToMap camera_to_map = CameraToMap::Identity();  // set by the label stage
   bool pose_reliable = true;

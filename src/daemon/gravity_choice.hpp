@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "acquire/xsens_can.hpp"
+#include "core/geometry.hpp"
 
 namespace travd::daemon {
 
@@ -25,7 +26,46 @@ struct GravityChoice {
   bool from_fallback = false;
 };
 
+// Where the gravity a frame is labelled with came from, for the status.
+enum class GravityOrigin : std::uint8_t {
+  kNone,            // no gravity
+  kImu,             // the IMU, fresh
+  kImuHeld,         // the IMU's last value, held while it is stale
+  kSource,          // the depth source's own (replay accelerometer.txt, Kinect accelerometer)
+  kSourceFallback,  // the Kinect accelerometer standing in for a stale IMU
+};
+[[nodiscard]] const char* to_string(GravityOrigin origin) noexcept;
+[[nodiscard]] GravityOrigin origin_of(const GravityChoice& choice) noexcept;
+
 GravityChoice choose_gravity(const GravityEstimate& imu, const std::optional<Eigen::Vector3d>& source_gravity_cam,
                              bool fallback_to_source) noexcept;
+
+// The plausibility guard: what attitude the mount allows the camera (the
+// [pose] camera_pitch_down_* / camera_roll_max_deg keys). A gravity estimate
+// outside it comes from a wrong axis mapping, a sensor fault or a robot on
+// its side; labelling with it would call the floor a wall (or a wall floor),
+// so the caller does not use it and flags the map instead.
+struct MountLimits {
+  double pitch_down_min_deg = -30.0;
+  double pitch_down_max_deg = 70.0;
+  double roll_max_deg = 45.0;
+};
+
+enum class GravityVerdict : std::uint8_t {
+  kPlausible,
+  kUpsideDown,        // |roll| beyond the limit and beyond 90 deg
+  kRollOutOfRange,    // |roll| beyond the limit
+  kPitchOutOfRange,   // pitch below the horizon outside [min, max]
+  kUnusable,          // zero or non-finite vector
+};
+[[nodiscard]] const char* to_string(GravityVerdict verdict) noexcept;
+
+struct GravityCheck {
+  GravityVerdict verdict = GravityVerdict::kUnusable;
+  CameraTilt tilt;
+  [[nodiscard]] bool plausible() const noexcept { return verdict == GravityVerdict::kPlausible; }
+};
+
+GravityCheck check_gravity_against_mount(const Eigen::Vector3d& gravity_cam, const MountLimits& limits) noexcept;
 
 }  // namespace travd::daemon

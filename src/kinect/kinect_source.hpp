@@ -24,7 +24,8 @@
 // transfer on the motor subdevice), converted by freenect_get_mks_accel. The
 // vector is the driver's, in the accelerometer's own axes, m/s^2 (specific
 // force: a resting sensor reads ~9.81 m/s^2 in magnitude); mapping it into the
-// camera optical frame is left to the caller (not verified on hardware here).
+// camera optical frame is left to the caller (kinect_calibration.hpp gives a
+// real Kinect v1's axes).
 // accel_valid is false until a reading succeeded and while its magnitude is
 // outside [0.5 g, 1.5 g] (an all-zero state means "no reading yet").
 //
@@ -41,6 +42,7 @@
 #include <Eigen/Core>
 
 #include "core/types.hpp"
+#include "kinect/kinect_calibration.hpp"
 
 namespace travd::kinect {
 
@@ -60,6 +62,9 @@ struct KinectSourceConfig {
   // DepthImage slots shared between the driver thread and the consumer; the
   // consumer may hold pool_size - 1 frames at once without causing drops.
   int pool_size = 4;
+  // The depth image's pinhole model (kinect/kinect_calibration.hpp); the
+  // source only hands it on, every stage then uses it.
+  Intrinsics intrinsics = ir_intrinsics_default();
 };
 
 enum class KinectState : std::uint8_t { kStopped, kConnecting, kStreaming, kDisconnected };
@@ -128,7 +133,7 @@ class KinectSource {
 
   [[nodiscard]] KinectStatus status() const;
   [[nodiscard]] const KinectSourceConfig& config() const;
-  [[nodiscard]] static Intrinsics intrinsics() { return Intrinsics::kinect_default(kWidthPx, kHeightPx); }
+  [[nodiscard]] Intrinsics intrinsics() const { return config().intrinsics; }
 
  private:
   struct Impl;

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <random>
 
 #include "core/geometry.hpp"
 
@@ -54,4 +55,27 @@ TEST_CASE("Kinect intrinsics scale with the resolution", "[core]") {
   CHECK(qvga.fx_px == 262.5);
   CHECK(qvga.cx_px == 159.5);
   CHECK(qvga.cy_px == 119.5);
+}
+
+TEST_CASE("camera tilt from gravity: pitch below the horizon and roll about the optical axis", "[core]") {
+  // Random attitudes: build gravity from a known pitch and roll, read them back.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pitch_deg(-85.0, 85.0), roll_deg(-179.0, 179.0), scale(0.5, 20.0);
+  for (int i = 0; i < 200; ++i) {
+    const double p = pitch_deg(rng), r = roll_deg(rng);
+    // Level camera: gravity +y. Pitching down by p turns it towards +z;
+    // rolling by r (right side down) turns it towards +x.
+    const double pr = p * M_PI / 180.0, rr = r * M_PI / 180.0;
+    const Eigen::Vector3d g =
+        scale(rng) * Eigen::Vector3d(std::cos(pr) * std::sin(rr), std::cos(pr) * std::cos(rr), std::sin(pr));
+    const travd::CameraTilt tilt = travd::camera_tilt_from_gravity(g);
+    CHECK(tilt.pitch_down_deg == Approx(p).margin(1e-9));
+    CHECK(tilt.roll_deg == Approx(r).margin(1e-9));
+  }
+  const travd::CameraTilt level = travd::camera_tilt_from_gravity({0.0, 9.81, 0.0});
+  CHECK(level.pitch_down_deg == Approx(0.0).margin(1e-12));
+  CHECK(level.roll_deg == Approx(0.0).margin(1e-12));
+  const travd::CameraTilt upside_down = travd::camera_tilt_from_gravity({0.0, -9.81, 0.0});
+  CHECK(std::abs(upside_down.roll_deg) == Approx(180.0));
+  CHECK(std::isnan(travd::camera_tilt_from_gravity(Eigen::Vector3d::Zero()).pitch_down_deg));
 }

@@ -69,7 +69,7 @@ struct DaemonTestConfig {
   bool udp_enabled = false;
   std::uint16_t udp_port = 0;
   std::string status_socket;
-  std::string accel_axes_in_camera = "x,y,z";
+  std::string accel_axes_in_camera;  // empty: the default (a real Kinect's axes)
   double camera_z_m = 0.0;
   double initial_backoff_s = 0.5;
   std::string extra;  // appended verbatim (more tables)
@@ -85,7 +85,7 @@ struct DaemonTestConfig {
     t += "pacing = \"realtime\"\n";
     t += std::string("loop = ") + (loop ? "true" : "false") + "\n";
     t += "\n[kinect]\n";
-    t += "accel_axes_in_camera = \"" + accel_axes_in_camera + "\"\n";
+    if (!accel_axes_in_camera.empty()) t += "accel_axes_in_camera = \"" + accel_axes_in_camera + "\"\n";
     t += "initial_backoff_s = " + std::to_string(initial_backoff_s) + "\n";
     t += "\n[pose]\n";
     t += "source = \"" + pose_source + "\"\n";

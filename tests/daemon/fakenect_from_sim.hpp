@@ -13,6 +13,9 @@
 //    f_cam = R * f_sensor, R = rotation_from_axes(accel_axes_in_camera) as the
 //    daemon's config defines it (column i = camera direction of sensor axis
 //    i), so the daemon must apply its configured mapping to get gravity right.
+//    By default the sensor axes are a real Kinect v1's
+//    (kinect::kAccelAxesInCamera), so a daemon on its default config must
+//    read them right.
 //    Counts are FREENECT_COUNTS_PER_G per standard gravity, as
 //    freenect_get_mks_accel converts them back.
 //  - The dump plays depth_frames frames at rate_hz, cycling through the
@@ -33,7 +36,9 @@
 #include <vector>
 
 #include "acquire/tum_sequence.hpp"
+#include "config/config.hpp"
 #include "core/types.hpp"
+#include "kinect/kinect_calibration.hpp"
 #include "kinect/kinect_depth.hpp"
 
 namespace travd::daemon_test {
@@ -42,7 +47,8 @@ struct FakenectDumpSpec {
   int depth_frames = 60;
   double rate_hz = 30.0;
   int accel_every = 15;
-  Eigen::Matrix3d sensor_to_camera = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d sensor_to_camera =
+      travd::rotation_from_axes(travd::kinect::kAccelAxesInCamera, "kinect::kAccelAxesInCamera");
 };
 
 struct FakenectDumpSummary {

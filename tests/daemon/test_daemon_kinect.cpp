@@ -15,6 +15,7 @@
 #include "daemon/daemon_setup.hpp"
 #include "daemon/fakenect_from_sim.hpp"
 #include "kinect/fakenect_dump.hpp"
+#include "kinect/kinect_calibration.hpp"
 
 using namespace travd::daemon_test;
 using namespace std::chrono_literals;
@@ -48,20 +49,23 @@ TEST_CASE("travd run on fakenect: gravity from the Kinect accelerometer, maps in
   const std::string test = "fakenect";
   constexpr double kCameraHeightM = 0.55;  // the simulator's default camera height
   constexpr int kDepthFrames = 90;         // 3 s at 30 Hz: still playing when READY=1 comes, even on a loaded machine
-  // A mounting in which no accelerometer axis is a camera axis, so a daemon
-  // that ignored the mapping would see the floor as a wall.
-  const std::string accel_axes = "z,-x,-y";
+  // The dump's accelerometer reads in a real Kinect's axes (-x, -y, z) and
+  // the depth is rendered through the IR camera's default intrinsics: the
+  // daemon runs on its default [kinect] config, as on a robot. A daemon that
+  // ignored the axis mapping would see gravity pointing up.
+  const travd::Intrinsics ir = travd::kinect::ir_intrinsics_default();
+  const std::string intrinsics = std::to_string(ir.fx_px) + "," + std::to_string(ir.fy_px) + "," +
+                                 std::to_string(ir.cx_px) + "," + std::to_string(ir.cy_px);
 
   ScratchDir scratch;
   const std::string sequence = scratch.file("seq");
   run_sim(scratch, sequence,
           {"--scene", "lab", "--width", "640", "--height", "480", "--frames", "15", "--speed-mps", "0",
-           "--camera-height-m", std::to_string(kCameraHeightM)});
+           "--camera-height-m", std::to_string(kCameraHeightM), "--intrinsics", intrinsics});
   const std::string dump = scratch.file("dump");
   std::filesystem::create_directory(dump);
   FakenectDumpSpec spec;
   spec.depth_frames = kDepthFrames;
-  spec.sensor_to_camera = travd::rotation_from_axes(accel_axes, "test");
   const FakenectDumpSummary summary = write_fakenect_from_sequence(sequence, dump, spec);
   REQUIRE(summary.depth_records == kDepthFrames);
   REQUIRE(summary.valid_pixel_fraction > 0.5);
@@ -76,7 +80,6 @@ TEST_CASE("travd run on fakenect: gravity from the Kinect accelerometer, maps in
   config.pose_source = "none";
   // camera_z_m stays 0: the floor's expected height below does not then
   // depend on whether pose "none" applies the mount.
-  config.accel_axes_in_camera = accel_axes;
   config.shm_name = shm.name();
   config.window_cells = 200;
   config.status_socket = scratch.file("status.sock");
@@ -110,7 +113,23 @@ TEST_CASE("travd run on fakenect: gravity from the Kinect accelerometer, maps in
   CHECK(member(kinect, "frames_received").is_number());
   CHECK((member(kinect, "frames_received").is_number() && kinect.at("frames_received").get<double>() > 0));
   // Gravity comes from the Kinect and is fresh, so no frame lacks a pose.
-  CHECK(member(member(*streaming, "gravity"), "source") == "kinect");
+  const auto& gravity = member(*streaming, "gravity");
+  CHECK(member(gravity, "source") == "kinect");
+  // The status shows the gravity in use and the attitude it implies: the
+  // simulator's camera is pitched 20 deg down, not rolled.
+  const auto& in_use = member(gravity, "in_use");
+  CHECK(member(in_use, "from") == "kinect");
+  CHECK(member(in_use, "verdict") == "plausible");
+  CHECK(member(in_use, "used") == true);
+  REQUIRE(member(in_use, "pitch_down_deg").is_number());
+  CHECK(in_use.at("pitch_down_deg").get<double>() == Approx(20.0).margin(1.0));
+  REQUIRE(member(in_use, "roll_deg").is_number());
+  CHECK(std::abs(in_use.at("roll_deg").get<double>()) < 1.0);
+  REQUIRE(member(in_use, "age_s").is_number());
+  CHECK(in_use.at("age_s").get<double>() >= 0.0);
+  CHECK(in_use.at("age_s").get<double>() < 5.0);
+  REQUIRE(member(in_use, "gravity_cam_mps2").is_array());
+  CHECK(in_use.at("gravity_cam_mps2").at(1).get<double>() > 8.0);
   CHECK(member(member(*streaming, "gravity"), "stale") == false);
   const auto& streaming_reasons = member(member(*streaming, "degraded"), "reasons");
   REQUIRE(streaming_reasons.is_array());

@@ -2,6 +2,7 @@
 // silent (flagged), the IMU's last value held otherwise (flagged), else none.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <limits>
 
 #include "daemon/gravity_choice.hpp"
@@ -67,4 +68,32 @@ TEST_CASE("no IMU message ever and no fallback reading: no gravity", "[daemon][g
   // A zero vector from the IMU is not usable gravity either.
   const auto zero = choose_gravity(imu(Eigen::Vector3d::Zero(), false), std::nullopt, false);
   CHECK_FALSE(zero.gravity_cam);
+}
+
+TEST_CASE("the mount guard passes a robot's camera and refuses upside down, rolled or over-pitched gravity",
+          "[daemon][gravity]") {
+  using travd::daemon::check_gravity_against_mount;
+  using travd::daemon::GravityVerdict;
+  const travd::daemon::MountLimits limits;  // pitch down [-30, 70], roll <= 45
+  const auto gravity_at = [](double pitch_down_deg, double roll_deg) {
+    const double p = pitch_down_deg * M_PI / 180.0, r = roll_deg * M_PI / 180.0;
+    const double x = 9.81 * std::cos(p) * std::sin(r), y = 9.81 * std::cos(p) * std::cos(r), z = 9.81 * std::sin(p);
+    return Eigen::Vector3d(x, y, z);
+  };
+  CHECK(check_gravity_against_mount(gravity_at(20.0, 0.0), limits).plausible());
+  CHECK(check_gravity_against_mount(gravity_at(-29.0, 44.0), limits).plausible());
+  CHECK(check_gravity_against_mount(gravity_at(69.0, -44.0), limits).plausible());
+  const auto check20 = check_gravity_against_mount(gravity_at(20.0, 5.0), limits);
+  CHECK(check20.tilt.pitch_down_deg == Approx(20.0));
+  CHECK(check20.tilt.roll_deg == Approx(5.0));
+  // A level camera whose accelerometer axes were mapped wrongly (x,y,z on a real Kinect) reads gravity up.
+  CHECK(check_gravity_against_mount({0.0, -9.81, 0.0}, limits).verdict == GravityVerdict::kUpsideDown);
+  CHECK(check_gravity_against_mount(gravity_at(20.0, 60.0), limits).verdict == GravityVerdict::kRollOutOfRange);
+  CHECK(check_gravity_against_mount(gravity_at(20.0, -120.0), limits).verdict == GravityVerdict::kUpsideDown);
+  CHECK(check_gravity_against_mount(gravity_at(80.0, 0.0), limits).verdict == GravityVerdict::kPitchOutOfRange);
+  CHECK(check_gravity_against_mount(gravity_at(-40.0, 0.0), limits).verdict == GravityVerdict::kPitchOutOfRange);
+  // The axis mix-up a mount such as "z,-x,-y" read as "x,y,z" gives: gravity along the optical axis.
+  CHECK(check_gravity_against_mount({0.0, 0.0, 9.81}, limits).verdict == GravityVerdict::kPitchOutOfRange);
+  CHECK(check_gravity_against_mount(Eigen::Vector3d::Zero(), limits).verdict == GravityVerdict::kUnusable);
+  CHECK_FALSE(check_gravity_against_mount(Eigen::Vector3d::Constant(NAN), limits).plausible());
 }

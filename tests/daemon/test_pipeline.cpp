@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -100,6 +101,7 @@ class MemoryDepthSource final : public DepthSource {
   struct Options {
     int frames_to_serve = -1;  // then kNothing forever; -1 = endless
     bool paced = true;         // 30 Hz; false: as fast as the pipeline takes frames
+    bool upside_down_gravity = false;  // what a wrongly mapped accelerometer reports
   };
   explicit MemoryDepthSource(Options options) : options_(options) {
     const Scene scene;
@@ -110,6 +112,7 @@ class MemoryDepthSource final : public DepthSource {
     }
     const Eigen::Vector3d gravity_map(0.0, 0.0, -9.81);
     gravity_cam_ = poses_[0].linear().transpose() * gravity_map;
+    if (options_.upside_down_gravity) gravity_cam_ = -gravity_cam_;
   }
 
   [[nodiscard]] travd::Intrinsics intrinsics() const override { return Scene{}.intrinsics; }
@@ -374,4 +377,59 @@ TEST_CASE("pipeline: progress stops when a stage thread hangs", "[daemon][pipeli
   source->hang(false);
   CHECK(run_until(daemon, progress, 5s));
   daemon.stop();
+}
+
+TEST_CASE("pipeline: gravity the mount cannot have is not used, and the map says so", "[daemon][pipeline]") {
+  // Upside-down gravity with ground-truth poses: frames are still placed by
+  // their pose, but the map is flagged and the gravity refused.
+  {
+    const std::string shm = unique_shm_name("upside_down");
+    TravdConfig config = test_config(shm);
+    MemoryDepthSource::Options options;
+    options.upside_down_gravity = true;
+    Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+    daemon.start();
+    REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 5; }, 120s));
+    const nlohmann::json status = daemon.status();
+    daemon.stop();
+    INFO(status.dump());
+    const nlohmann::json& gravity = status["gravity"];
+    CHECK(gravity["implausible_frames"].get<std::uint64_t>() >= 5);
+    CHECK(gravity["in_use"]["verdict"] == "upside_down");
+    CHECK(gravity["in_use"]["used"] == false);
+    CHECK(std::abs(gravity["in_use"]["roll_deg"].get<double>()) > 170.0);
+    const auto& reasons = status["degraded"]["reasons"];
+    CHECK(std::find(reasons.begin(), reasons.end(), nlohmann::json("pose_unreliable")) != reasons.end());
+    CHECK(status["frames"]["unreliable_pose"].get<std::uint64_t>() >= 5);
+  }
+  // Without poses gravity is all that levels the map: no frame is fused.
+  {
+    const std::string shm = unique_shm_name("upside_down_none");
+    TravdConfig config = test_config(shm);
+    config.pose.source = "none";
+    MemoryDepthSource::Options options;
+    options.upside_down_gravity = true;
+    Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+    daemon.start();
+    REQUIRE(run_until(daemon, [&] { return daemon.status()["frames"]["without_pose"].get<std::uint64_t>() >= 5; }, 120s));
+    const nlohmann::json status = daemon.status();
+    daemon.stop();
+    INFO(status.dump());
+    CHECK(status["frames"]["processed"] == 0);
+    CHECK(status["gravity"]["implausible_frames"].get<std::uint64_t>() >= 5);
+  }
+  // The right way up, the same scene: gravity used, no flag.
+  {
+    const std::string shm = unique_shm_name("upright");
+    TravdConfig config = test_config(shm);
+    Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(MemoryDepthSource::Options{}));
+    daemon.start();
+    REQUIRE(run_until(daemon, [&] { return frames_processed(daemon) >= 5; }, 120s));
+    const nlohmann::json status = daemon.status();
+    daemon.stop();
+    INFO(status.dump());
+    CHECK(status["gravity"]["implausible_frames"] == 0);
+    CHECK(status["gravity"]["in_use"]["verdict"] == "plausible");
+    CHECK(status["gravity"]["in_use"]["pitch_down_deg"].get<double>() == Approx(20.0).margin(0.01));
+  }
 }

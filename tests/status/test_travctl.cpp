@@ -42,7 +42,24 @@ TEST_CASE("travctl status, snapshot and unreachable daemon", "[status][travctl]"
   travd::StatusServerConfig config;
   config.socket_path = (dir / "status.sock").string();
   travd::StatusServer server(config);
-  server.set_status_provider([] { return nlohmann::json{{"frames", 1234}}; });
+  server.set_status_provider([] {
+    return nlohmann::json{
+        {"frames", 1234},
+        {"gravity",
+         {{"source", "kinect"},
+          {"fallback", "none"},
+          {"stale", false},
+          {"implausible_frames", 3},
+          {"mount_limits", {{"pitch_down_min_deg", -30.0}, {"pitch_down_max_deg", 70.0}, {"roll_max_deg", 45.0}}},
+          {"in_use",
+           {{"from", "kinect"},
+            {"gravity_cam_mps2", {0.1, 9.2, 3.36}},
+            {"pitch_down_deg", 20.0},
+            {"roll_deg", 0.6},
+            {"age_s", 0.04},
+            {"verdict", "plausible"},
+            {"used", true}}}}}};
+  });
   server.set_snapshot_provider([]() -> std::optional<travd::CellStateSnapshot> {
     travd::CellStateSnapshot s;
     s.width_cells = 9;
@@ -58,6 +75,15 @@ TEST_CASE("travctl status, snapshot and unreachable daemon", "[status][travctl]"
   CHECK(document["frames"] == 1234);
   CHECK(document.contains("status_socket"));
   CHECK(status.output.find("\n  ") != std::string::npos);  // pretty-printed
+
+  const Run gravity = run("--socket " + config.socket_path + " gravity", dir);
+  CHECK(gravity.exit_code == 0);
+  INFO(gravity.output);
+  CHECK(gravity.output.find("from kinect, 0.04 s old") != std::string::npos);
+  CHECK(gravity.output.find("(+0.10, +9.20, +3.36) m/s^2, |g| 9.79") != std::string::npos);
+  CHECK(gravity.output.find("pitched 20.0 deg below the horizon, rolled 0.6 deg") != std::string::npos);
+  CHECK(gravity.output.find("mount check: plausible (allowed: pitch -30..70 deg down, roll <= 45 deg; 3 frames") !=
+        std::string::npos);
 
   const fs::path png = dir / "map.png";
   const Run snapshot = run("--socket " + config.socket_path + " snapshot " + png.string(), dir);

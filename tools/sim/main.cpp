@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <vector>
 
 #include "core/error.hpp"
 #include "sim/simulation.hpp"
@@ -41,6 +42,12 @@ int main(int argc, char** argv) {
                     ->check(CLI::Range(-45.0, 80.0));
   auto* turn = app.add_option("--turn-deg-s", turn_deg_s, "Turn rate, deg/s, > 0 turns left (default 0)")
                    ->check(CLI::Range(-45.0, 45.0));
+  std::vector<double> intrinsics;
+  app.add_option("--intrinsics", intrinsics,
+                 "fx,fy,cx,cy of the rendered image, px (default: the Kinect v1 colour camera's 525, 525, 319.5, "
+                 "239.5 scaled to --width/--height, as TUM's registered depth)")
+      ->delimiter(',')
+      ->expected(4);
   app.add_flag("--no-noise", no_noise, "Ideal depth: no noise, quantisation or dropouts");
   app.add_flag("--no-ground-truth", no_ground_truth, "Skip the ground-truth map");
   CLI11_PARSE(app, argc, argv);
@@ -58,6 +65,16 @@ int main(int argc, char** argv) {
       config.kinect.dropouts = false;
     }
     config.write_ground_truth = !no_ground_truth;
+    if (!intrinsics.empty()) {
+      travd::Intrinsics k;
+      k.width_px = config.width_px;
+      k.height_px = config.height_px;
+      k.fx_px = intrinsics[0];
+      k.fy_px = intrinsics[1];
+      k.cx_px = intrinsics[2];
+      k.cy_px = intrinsics[3];
+      config.intrinsics = k;
+    }
 
     const travd::sim::SimulationReport r = travd::sim::run_simulation(setup, config, out_dir);
     std::printf("%s: %d frames %dx%d into %s\n", scene_name.c_str(), r.frames, config.width_px, config.height_px,

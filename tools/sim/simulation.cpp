@@ -45,7 +45,12 @@ SimulationReport run_simulation(const SceneSetup& setup, const SimulationConfig&
   const int frames = config.frames > 0 ? config.frames : setup.default_frames;
   if (config.width_px <= 0 || config.height_px <= 0) throw InputError("--width/--height", "must be positive");
   if (!(setup.trajectory.rate_hz > 0.0)) throw InputError("--rate-hz", "must be positive");
-  const Intrinsics intrinsics = Intrinsics::kinect_default(config.width_px, config.height_px);
+  const Intrinsics intrinsics =
+      config.intrinsics ? *config.intrinsics : Intrinsics::kinect_default(config.width_px, config.height_px);
+  if (intrinsics.width_px != config.width_px || intrinsics.height_px != config.height_px ||
+      !(intrinsics.fx_px > 0.0) || !(intrinsics.fy_px > 0.0)) {
+    throw InputError("--intrinsics", "must have positive focal lengths at --width x --height");
+  }
 
   DepthRenderer renderer(setup.scene, intrinsics, config.kinect);
   const double cell_m = config.ground_truth.grid.cell_m;

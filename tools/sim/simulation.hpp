@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 
 #include "sim/ground_truth.hpp"
 #include "sim/kinect_model.hpp"
@@ -27,6 +28,8 @@ struct SimulationConfig {
   KinectConfig kinect;
   GroundTruthConfig ground_truth;
   bool write_ground_truth = true;
+  // The rendered camera; default Intrinsics::kinect_default at width x height.
+  std::optional<Intrinsics> intrinsics;
 };
 
 struct SimulationReport {

@@ -1,6 +1,7 @@
 // travctl: asks a running travd over its status socket (protocol in
 // src/status/status_server.hpp) and prints the answer.
 //   travctl [--socket PATH] status              pretty-printed status document
+//   travctl [--socket PATH] gravity             the gravity in use, readable
 //   travctl [--socket PATH] watch [--period-ms N]   one compact line per update
 //   travctl [--socket PATH] config              the daemon's effective config
 //   travctl [--socket PATH] snapshot map.png    the current map window as a PNG
@@ -11,6 +12,7 @@
 
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -135,6 +137,42 @@ void write_snapshot_png(const nlohmann::json& reply, const std::string& png_path
   travd::write_png_rgb8(png_path, image_width, image_height, rgb.data());
 }
 
+std::string number_or_dash(const nlohmann::json& value, const char* format) {
+  if (!value.is_number()) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, format, value.get<double>());
+  return text;
+}
+
+// The gravity in use, for a person checking the camera mounting.
+void print_gravity(const nlohmann::json& status) {
+  const nlohmann::json gravity = status.value("gravity", nlohmann::json::object());
+  const nlohmann::json in_use = gravity.value("in_use", nlohmann::json::object());
+  const nlohmann::json limits = gravity.value("mount_limits", nlohmann::json::object());
+  std::cout << "gravity source: " << gravity.value("source", "?") << " (fallback " << gravity.value("fallback", "?")
+            << ")" << (gravity.value("stale", false) ? ", STALE" : "") << "\n";
+  const nlohmann::json g = in_use.value("gravity_cam_mps2", nlohmann::json());
+  if (!g.is_array() || g.size() != 3) {
+    std::cout << "in use: none (" << in_use.value("from", "none") << ")\n";
+    return;
+  }
+  const double norm = std::sqrt(g[0].get<double>() * g[0].get<double>() + g[1].get<double>() * g[1].get<double>() +
+                                g[2].get<double>() * g[2].get<double>());
+  std::cout << "in use: from " << in_use.value("from", "?") << ", " << number_or_dash(in_use["age_s"], "%.2f")
+            << " s old\n";
+  std::cout << "  camera frame (x right, y down, z forward): (" << number_or_dash(g[0], "%+.2f") << ", "
+            << number_or_dash(g[1], "%+.2f") << ", " << number_or_dash(g[2], "%+.2f") << ") m/s^2, |g| "
+            << number_or_dash(norm, "%.2f") << "; a level camera reads about (0, +9.8, 0)\n";
+  std::cout << "  camera pitched " << number_or_dash(in_use["pitch_down_deg"], "%.1f")
+            << " deg below the horizon, rolled " << number_or_dash(in_use["roll_deg"], "%.1f")
+            << " deg (> 0: right side down)\n";
+  std::cout << "  mount check: " << in_use.value("verdict", "?") << (in_use.value("used", false) ? "" : ", NOT USED")
+            << " (allowed: pitch " << number_or_dash(limits["pitch_down_min_deg"], "%.0f") << ".."
+            << number_or_dash(limits["pitch_down_max_deg"], "%.0f") << " deg down, roll <= "
+            << number_or_dash(limits["roll_max_deg"], "%.0f") << " deg; " << gravity.value("implausible_frames", 0)
+            << " frames refused)\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -143,6 +181,7 @@ int main(int argc, char** argv) {
   app.add_option("--socket", socket_path, "status socket path")->capture_default_str();
   app.require_subcommand(1);
   auto* status = app.add_subcommand("status", "print the status document");
+  auto* gravity = app.add_subcommand("gravity", "print the gravity in use and the camera attitude it implies");
   auto* config = app.add_subcommand("config", "print the daemon's effective configuration");
   auto* watch = app.add_subcommand("watch", "print the status document periodically (one line each)");
   int period_ms = 1000;
@@ -157,6 +196,9 @@ int main(int argc, char** argv) {
     if (status->parsed()) {
       connection.send_line({{"cmd", "status"}});
       std::cout << checked(connection.read_reply()).dump(2) << "\n";
+    } else if (gravity->parsed()) {
+      connection.send_line({{"cmd", "status"}});
+      print_gravity(checked(connection.read_reply()));
     } else if (config->parsed()) {
       connection.send_line({{"cmd", "config"}});
       const nlohmann::json reply = checked(connection.read_reply());
