@@ -1,4 +1,7 @@
+# The replay loop is a library of its own: tests/daemon compares the daemon's
+# map with it.
+travd_stage(app SOURCES sequence_replay.cpp DEPS travd_pipeline travd_acquire travd_config)
 add_executable(travd main.cpp run_command.cpp replay_command.cpp label_command.cpp score_command.cpp)
-target_link_libraries(travd PRIVATE travd_daemon travd_service travd_pipeline travd_acquire travd_io travd_config CLI11::CLI11 travd_warnings)
+target_link_libraries(travd PRIVATE travd_app travd_daemon travd_service travd_pipeline travd_acquire travd_io travd_config CLI11::CLI11 travd_warnings)
 include(GNUInstallDirs)
 install(TARGETS travd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -57,7 +57,7 @@ int run_label(const LabelOptions& options) {
   DepthImage depth;
   depth_from_gray16(png, units_per_m, depth);
 
-  Engine engine(EngineConfig{config.normals, config.grid, config.label, config.fuse}, intrinsics);
+  Engine engine(engine_config(config), intrinsics);
   const FrameStats stats = engine.label_only(depth, *camera_to_map);
   std::vector<std::uint8_t> rgb;
   render_frame_labels(engine, *camera_to_map, rgb);

@@ -11,16 +11,13 @@
 #include "core/geometry.hpp"
 #include "io/map_files.hpp"
 #include "io/png.hpp"
+#include "app/sequence_replay.hpp"
 #include "pipeline/engine.hpp"
 
 namespace travd::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-EngineConfig engine_config(const TravdConfig& config) {
-  return EngineConfig{config.normals, config.grid, config.label, config.fuse};
-}
 
 // Prints a line per second on a terminal (overwriting), every 10 s otherwise,
 // so long sequences show they are alive without flooding a log.
@@ -53,76 +50,29 @@ class Progress {
 int run_replay(const ReplayOptions& options) {
   const TravdConfig config = options.config_path.empty() ? TravdConfig{} : load_config(options.config_path);
   const TumSequence sequence = TumSequence::open(options.sequence_dir, config.replay.max_time_difference_s);
-  if (!sequence.has_poses() && !sequence.has_accelerometer()) {
-    throw InputError(options.sequence_dir,
-                     "neither groundtruth.txt nor accelerometer.txt: cannot align the map with gravity");
-  }
   std::filesystem::create_directories(options.out_dir);
   const std::filesystem::path labels_dir = std::filesystem::path(options.out_dir) / "labels";
   if (options.frame_labels) std::filesystem::create_directories(labels_dir);
 
   Engine engine(engine_config(config), sequence.intrinsics());
-  DepthImage depth;
-  Gray16Image scratch;
   std::vector<std::uint8_t> rgb;
-
   const std::size_t total =
       options.max_frames > 0 ? std::min(options.max_frames, sequence.size()) : sequence.size();
   Progress progress(total, !options.quiet);
-  std::size_t processed = 0, bad_frames = 0, gravity_warnings = 0;
-  double worst_gravity_deg = 0.0;
-  for (std::size_t i = 0; i < total; ++i) {
-    const TumFrame& frame = sequence.frame(i);
-    try {
-      CameraToMap camera_to_map;
-      if (sequence.has_poses()) {
-        if (!frame.camera_to_world) {
-          throw InputError(options.sequence_dir + "/depth.txt", frame.depth_txt_line,
-                           "frame at t=" + std::to_string(frame.timestamp_s) +
-                               " has no ground-truth pose within " +
-                               std::to_string(config.replay.max_time_difference_s) + " s");
+  const SequenceReplayResult result =
+      replay_sequence(sequence, config, engine, total, [&](std::size_t i, const Engine& e, const CameraToMap& pose) {
+        if (options.frame_labels) {
+          render_frame_labels(e, pose, rgb);
+          char name[32];
+          std::snprintf(name, sizeof name, "%06zu.png", i);
+          write_png_rgb8((labels_dir / name).string(), e.intrinsics().width_px, e.intrinsics().height_px,
+                         rgb.data());
         }
-        camera_to_map = *frame.camera_to_world;
-        if (frame.gravity_cam) {
-          const double deg = gravity_disagreement_deg(camera_to_map, *frame.gravity_cam);
-          worst_gravity_deg = std::max(worst_gravity_deg, deg);
-          if (deg > config.replay.max_gravity_disagreement_deg && gravity_warnings++ < 3) {
-            std::fprintf(stderr,
-                         "travd: warning: %s/depth.txt:%d: accelerometer disagrees with the pose's vertical by "
-                         "%.1f deg (limit %.1f)\n",
-                         options.sequence_dir.c_str(), frame.depth_txt_line, deg,
-                         config.replay.max_gravity_disagreement_deg);
-          }
-        }
-      } else {
-        const auto aligned = frame.gravity_cam ? camera_to_map_from_gravity(*frame.gravity_cam) : std::nullopt;
-        if (!aligned) {
-          throw InputError(options.sequence_dir + "/depth.txt", frame.depth_txt_line,
-                           "frame has no usable accelerometer sample to align it with gravity");
-        }
-        camera_to_map = *aligned;
-      }
-      sequence.load_depth(i, depth, scratch);
-      engine.process(depth, camera_to_map);
-      ++processed;
-      if (options.frame_labels) {
-        render_frame_labels(engine, camera_to_map, rgb);
-        char name[32];
-        std::snprintf(name, sizeof name, "%06zu.png", i);
-        write_png_rgb8((labels_dir / name).string(), depth.width_px, depth.height_px, rgb.data());
-      }
-    } catch (const InputError& e) {
-      // A bad frame costs that frame, not the map built so far.
-      ++bad_frames;
-      std::fprintf(stderr, "travd: frame %zu skipped: %s\n", i, e.what());
-    }
-    progress.tick(i + 1);
-  }
+        progress.tick(i + 1);
+      });
   progress.finish();
-  if (gravity_warnings > 3) {
-    std::fprintf(stderr, "travd: warning: %zu frames in all with accelerometer/pose disagreement > %.1f deg\n",
-                 gravity_warnings, config.replay.max_gravity_disagreement_deg);
-  }
+  const std::size_t processed = result.processed, bad_frames = result.bad_frames;
+  const double worst_gravity_deg = result.worst_gravity_deg;
 
   const MapRaster raster = rasterize(engine.map());
   write_map(raster, options.out_dir, "map");

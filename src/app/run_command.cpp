@@ -43,7 +43,8 @@ int run_daemon(const RunOptions& options) {
   notifier.status("starting: opening sensors and outputs");
   travd.start();
   std::fprintf(stderr, "travd: started (source %s, gravity %s, pose %s); waiting for the first map\n",
-               config.daemon.source.c_str(), config.daemon.gravity.c_str(), config.pose.source.c_str());
+               std::string(name_of(config.daemon.source)).c_str(), std::string(name_of(config.daemon.gravity)).c_str(),
+               std::string(name_of(config.pose.source)).c_str());
 
   service::WatchdogGate watchdog(notifier.watchdog_interval().value_or(std::chrono::microseconds(0)));
   bool ready = false;

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <optional>
 #include <type_traits>
 #include <variant>
 
@@ -30,11 +31,30 @@ using FloatRef = double& (*)(TravdConfig&);
 using IntRef = int& (*)(TravdConfig&);
 using BoolRef = bool& (*)(TravdConfig&);
 using StringRef = std::string& (*)(TravdConfig&);
-using FieldRef = std::variant<FloatRef, IntRef, BoolRef, StringRef>;
+// An enum key: read and written by name (core/enum_names.hpp).
+struct ChoiceRef {
+  std::string_view (*get)(const TravdConfig&);
+  bool (*set)(TravdConfig&, std::string_view);  // false: not one of the names
+  std::string (*choices)(std::string_view separator);
+};
+using FieldRef = std::variant<FloatRef, IntRef, BoolRef, StringRef, ChoiceRef>;
 
-template <auto kSection, auto kMember>
+// The member at the end of a path of member pointers (table, [sub-struct,] key).
+template <auto... kPath>
 auto& member_of(TravdConfig& config) {
-  return (config.*kSection).*kMember;
+  return (config.*....*kPath);
+}
+
+template <auto... kPath>
+ChoiceRef choice_of() {
+  using E = std::remove_cvref_t<decltype(member_of<kPath...>(std::declval<TravdConfig&>()))>;
+  return {[](const TravdConfig& c) { return name_of(member_of<kPath...>(const_cast<TravdConfig&>(c))); },
+          [](TravdConfig& c, std::string_view text) {
+            const std::optional<E> value = enum_from_name<E>(text);
+            if (value) member_of<kPath...>(c) = *value;
+            return value.has_value();
+          },
+          [](std::string_view separator) { return enum_choices<E>(separator); }};
 }
 
 // Numeric interval; open ends are written "(" / ")".
@@ -62,7 +82,6 @@ struct Field {
   Range range;            // numeric keys only; bool and string rows pass {}
   std::string_view unit;  // "" when dimensionless; "octal" for permission bits
   std::string_view doc;
-  std::string_view choices = {};  // string keys: "a|b|c" = one of these; "" = any
   // string keys: returns "" when the value is usable, else why not.
   std::string (*validate)(const std::string&) = nullptr;
 };
@@ -118,10 +137,20 @@ std::string valid_shm_name(const std::string& value) {
 
 std::string not_empty(const std::string& value) { return value.empty() ? "must not be empty" : std::string(); }
 
+std::string quoted(std::string_view text) { return "\"" + std::string(text) + "\""; }
+
 // Binds a row to TravdConfig::table.key so the TOML key is the member name by
 // construction.
 #define TRAVD_CONFIG_KEY(table, key) \
   #table, #key, &member_of<&TravdConfig::table, &decltype(TravdConfig::table)::key>
+// A key of a struct nested in the table's struct (e.g. [pose] mount.camera_x_m).
+#define TRAVD_CONFIG_SUBKEY(table, sub, key)                                        \
+  #table, #key,                                                                      \
+      &member_of<&TravdConfig::table, &decltype(TravdConfig::table)::sub,            \
+                 &decltype(decltype(TravdConfig::table)::sub)::key>
+// An enum key.
+#define TRAVD_CONFIG_CHOICE(table, key) \
+  #table, #key, choice_of<&TravdConfig::table, &decltype(TravdConfig::table)::key>()
 
 const std::array kFields = {
     // [normals]
@@ -171,16 +200,14 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_KEY(replay, max_time_difference_s), closed(0.0, 1.0), "s",
           "largest depth-to-pose / depth-to-IMU timestamp gap still paired"},
     Field{TRAVD_CONFIG_KEY(replay, sequence_dir), {}, "", "TUM-layout sequence the daemon replays (daemon.source = \"replay\")"},
-    Field{TRAVD_CONFIG_KEY(replay, pacing), {}, "", "realtime: frames at their recorded times; fast: as fast as the pipeline takes them",
-          "realtime|fast"},
+    Field{TRAVD_CONFIG_CHOICE(replay, pacing), {}, "",
+          "realtime: frames at their recorded times; fast: every frame, as fast as the pipeline takes them"},
     Field{TRAVD_CONFIG_KEY(replay, loop), {}, "", "start the sequence over at its end instead of going quiet"},
     // [daemon]
-    Field{TRAVD_CONFIG_KEY(daemon, source), {}, "", "where depth frames come from", "replay|kinect"},
-    Field{TRAVD_CONFIG_KEY(daemon, gravity), {}, "",
-          "where gravity comes from: the sequence's accelerometer, the CAN IMU, or the Kinect's accelerometer",
-          "replay|imu|kinect"},
-    Field{TRAVD_CONFIG_KEY(daemon, gravity_fallback), {}, "", "gravity used while the primary one is stale",
-          "none|kinect"},
+    Field{TRAVD_CONFIG_CHOICE(daemon, source), {}, "", "where depth frames come from"},
+    Field{TRAVD_CONFIG_CHOICE(daemon, gravity), {}, "",
+          "where gravity comes from: the sequence's accelerometer, the CAN IMU, or the Kinect's accelerometer"},
+    Field{TRAVD_CONFIG_CHOICE(daemon, gravity_fallback), {}, "", "gravity used while the primary one is stale"},
     Field{TRAVD_CONFIG_KEY(daemon, frame_pool_slots), closed(4, 64), "frames",
           "depth frames in flight through the pipeline at most (allocated at start)"},
     Field{TRAVD_CONFIG_KEY(daemon, input_stale_s), open_closed(0.0, 60.0), "s",
@@ -203,14 +230,14 @@ const std::array kFields = {
           "streaming without a depth frame for this long counts as a lost device"},
     Field{TRAVD_CONFIG_KEY(kinect, accel_period_s), open_closed(0.0, 60.0), "s", "accelerometer read interval"},
     Field{TRAVD_CONFIG_KEY(kinect, accel_axes_in_camera), {}, "",
-          "camera-frame direction of accelerometer axes x,y,z (signed permutation; a real Kinect v1: -x,-y,z)", "",
+          "camera-frame direction of accelerometer axes x,y,z (signed permutation; a real Kinect v1: -x,-y,z)",
           valid_axes},
     Field{TRAVD_CONFIG_KEY(kinect, fx_px), closed(100.0, 2000.0), "px", "IR depth camera focal length x (640x480)"},
     Field{TRAVD_CONFIG_KEY(kinect, fy_px), closed(100.0, 2000.0), "px", "IR depth camera focal length y (640x480)"},
     Field{TRAVD_CONFIG_KEY(kinect, cx_px), closed(0.0, 639.0), "px", "IR depth camera principal point x"},
     Field{TRAVD_CONFIG_KEY(kinect, cy_px), closed(0.0, 479.0), "px", "IR depth camera principal point y"},
     // [can]
-    Field{TRAVD_CONFIG_KEY(can, interface), {}, "", "SocketCAN interface of the IMU", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(can, interface), {}, "", "SocketCAN interface of the IMU", not_empty},
     Field{TRAVD_CONFIG_KEY(can, stale_after_s), open_closed(0.0, 60.0), "s",
           "no IMU gravity for this long: gravity stale, map degraded"},
     Field{TRAVD_CONFIG_KEY(can, acceleration_id), closed(0, 0x7FF), "", "11-bit id of Acceleration (Xsens 0x034)"},
@@ -221,24 +248,24 @@ const std::array kFields = {
           "acceleration scale (Xsens 2^-8)"},
     Field{TRAVD_CONFIG_KEY(can, quaternion_per_lsb), open_closed(0.0, 1.0), "", "quaternion scale (Xsens 1/32767)"},
     Field{TRAVD_CONFIG_KEY(can, imu_axes_in_camera), {}, "",
-          "camera-frame direction of IMU axes x,y,z (signed permutation)", "", valid_axes},
+          "camera-frame direction of IMU axes x,y,z (signed permutation)", valid_axes},
     Field{TRAVD_CONFIG_KEY(can, acceleration_time_constant_s), open_closed(0.0, 60.0), "s",
           "low-pass time constant of gravity from acceleration"},
     Field{TRAVD_CONFIG_KEY(can, require_filter_valid), {}, "",
           "ignore quaternions while the IMU's StatusWord says its filter is not valid"},
     // [pose]
-    Field{TRAVD_CONFIG_KEY(pose, source), {}, "",
-          "camera pose: the replay's ground truth, base odometry over UDP, or none (gravity only)", "replay|udp|none"},
-    Field{TRAVD_CONFIG_KEY(pose, udp_listen_host), {}, "", "numeric address the odometry receiver binds", "", not_empty},
+    Field{TRAVD_CONFIG_CHOICE(pose, source), {}, "",
+          "camera pose: the replay's ground truth, base odometry over UDP, or none (gravity only)"},
+    Field{TRAVD_CONFIG_KEY(pose, udp_listen_host), {}, "", "numeric address the odometry receiver binds", not_empty},
     Field{TRAVD_CONFIG_KEY(pose, udp_port), closed(1, 65535), "", "UDP port of the odometry receiver"},
     Field{TRAVD_CONFIG_KEY(pose, max_interpolation_gap_s), closed(0.0, 10.0), "s",
           "largest gap between two odometry samples still interpolated"},
     Field{TRAVD_CONFIG_KEY(pose, max_extrapolation_s), closed(0.0, 10.0), "s",
           "furthest a frame may lie beyond the newest odometry sample"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_x_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, forward"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_y_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, left"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_z_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, up"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_yaw_deg), closed(-180.0, 180.0), "deg",
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount, camera_x_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, forward"},
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount, camera_y_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, left"},
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount, camera_z_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, up"},
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount, camera_yaw_deg), closed(-180.0, 180.0), "deg",
           "heading of the camera's horizontal forward relative to base x"},
     Field{TRAVD_CONFIG_KEY(pose, camera_pitch_down_min_deg), closed(-90.0, 90.0), "deg",
           "least pitch below the horizon the mount allows; gravity implying less is not used"},
@@ -248,20 +275,20 @@ const std::array kFields = {
           "greatest roll about the optical axis the mount allows (upside down = 180)"},
     // [shm]
     Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
-    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", "", valid_shm_name},
+    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", valid_shm_name},
     Field{TRAVD_CONFIG_KEY(shm, width_cells), closed(1, 8192), "cells", "window width (x), centred on the camera"},
     Field{TRAVD_CONFIG_KEY(shm, height_cells), closed(1, 8192), "cells", "window height (y)"},
     Field{TRAVD_CONFIG_KEY(shm, mode), closed(0, 0777), "octal", "permission bits of the segment"},
     // [udp]
     Field{TRAVD_CONFIG_KEY(udp, enabled), {}, "", "send the map window as UDP datagrams"},
-    Field{TRAVD_CONFIG_KEY(udp, host), {}, "", "numeric IPv4/IPv6 address of the motor controller", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(udp, host), {}, "", "numeric IPv4/IPv6 address of the motor controller", not_empty},
     Field{TRAVD_CONFIG_KEY(udp, port), closed(1, 65535), "", "its UDP port"},
     Field{TRAVD_CONFIG_KEY(udp, decimation), closed(1, 1000), "", "send every n-th map update"},
     Field{TRAVD_CONFIG_KEY(udp, width_cells), closed(1, 4096), "cells", "window width (x), centred on the camera"},
     Field{TRAVD_CONFIG_KEY(udp, height_cells), closed(1, 4096), "cells", "window height (y)"},
     // [status]
     Field{TRAVD_CONFIG_KEY(status, enabled), {}, "", "serve the diagnostics socket"},
-    Field{TRAVD_CONFIG_KEY(status, socket_path), {}, "", "path of the Unix stream socket", "", not_empty},
+    Field{TRAVD_CONFIG_KEY(status, socket_path), {}, "", "path of the Unix stream socket", not_empty},
     Field{TRAVD_CONFIG_KEY(status, socket_mode), closed(0, 0777), "octal", "permission bits of the socket file"},
     Field{TRAVD_CONFIG_KEY(status, max_clients), closed(1, 1024), "", "clients served at once"},
 };
@@ -333,25 +360,29 @@ const std::array kRelations = {
              }},
     Relation{{"daemon.gravity", "daemon.source"},
              [](const TravdConfig& c) -> std::string {
-               if (c.daemon.gravity == "replay" && c.daemon.source != "replay") {
-                 return "daemon.gravity = \"replay\" needs daemon.source = \"replay\" (got \"" + c.daemon.source + "\")";
-               }
-               if (c.daemon.gravity == "kinect" && c.daemon.source != "kinect") {
-                 return "daemon.gravity = \"kinect\" needs daemon.source = \"kinect\" (got \"" + c.daemon.source + "\")";
-               }
-               return {};
+               const auto needs = [&](GravitySourceKind gravity, DepthSourceKind source) -> std::string {
+                 if (c.daemon.gravity != gravity || c.daemon.source == source) return {};
+                 return "daemon.gravity = " + quoted(name_of(gravity)) + " needs daemon.source = " +
+                        quoted(name_of(source)) + " (got " + quoted(name_of(c.daemon.source)) + ")";
+               };
+               const std::string replay = needs(GravitySourceKind::kReplay, DepthSourceKind::kReplay);
+               return replay.empty() ? needs(GravitySourceKind::kKinect, DepthSourceKind::kKinect) : replay;
              }},
     Relation{{"daemon.gravity_fallback", "daemon.source"},
              [](const TravdConfig& c) -> std::string {
-               if (c.daemon.gravity_fallback != "kinect" || c.daemon.source == "kinect") return {};
-               return "daemon.gravity_fallback = \"kinect\" needs daemon.source = \"kinect\" (got \"" +
-                      c.daemon.source + "\")";
+               if (c.daemon.gravity_fallback != GravityFallback::kKinect || c.daemon.source == DepthSourceKind::kKinect) {
+                 return {};
+               }
+               return "daemon.gravity_fallback = \"kinect\" needs daemon.source = \"kinect\" (got " +
+                      quoted(name_of(c.daemon.source)) + ")";
              }},
     Relation{{"pose.source", "daemon.source"},
              [](const TravdConfig& c) -> std::string {
-               if (c.pose.source != "replay" || c.daemon.source == "replay") return {};
-               return "pose.source = \"replay\" needs daemon.source = \"replay\" (got \"" + c.daemon.source +
-                      "\"); use \"udp\" or \"none\" with a live camera";
+               if (c.pose.source != pose::PoseSourceKind::kReplay || c.daemon.source == DepthSourceKind::kReplay) {
+                 return {};
+               }
+               return "pose.source = \"replay\" needs daemon.source = \"replay\" (got " +
+                      quoted(name_of(c.daemon.source)) + "); use \"udp\" or \"none\" with a live camera";
              }},
 };
 
@@ -500,13 +531,18 @@ class FieldSetter {
     ref(config_) = b->get();
   }
 
+  void operator()(ChoiceRef ref) const {
+    const auto* s = node_.as_string();
+    if (s == nullptr) fail("expected a string, got " + type_name(node_));
+    if (!ref.set(config_, s->get())) {
+      fail("must be one of \"" + ref.choices("\", \"") + "\", got " + toml_string(s->get()));
+    }
+  }
+
   void operator()(StringRef ref) const {
     const auto* s = node_.as_string();
     if (s == nullptr) fail("expected a string, got " + type_name(node_));
     const std::string& value = s->get();
-    if (!field_.choices.empty() && !is_choice(value)) {
-      fail("must be one of " + choices_text() + ", got " + toml_string(value));
-    }
     if (field_.validate != nullptr) {
       if (const std::string why = field_.validate(value); !why.empty()) fail(why);
     }
@@ -514,20 +550,6 @@ class FieldSetter {
   }
 
  private:
-  [[nodiscard]] bool is_choice(std::string_view value) const {
-    std::string_view rest = field_.choices;
-    while (true) {
-      const auto bar = rest.find('|');
-      if (rest.substr(0, bar) == value) return true;
-      if (bar == std::string_view::npos) return false;
-      rest.remove_prefix(bar + 1);
-    }
-  }
-  [[nodiscard]] std::string choices_text() const {
-    std::string text = "\"";
-    for (const char c : field_.choices) text += c == '|' ? std::string("\", \"") : std::string(1, c);
-    return text + "\"";
-  }
   [[nodiscard]] std::string unit_suffix() const {
     if (field_.unit == "octal") return {};
     return field_.unit.empty() ? std::string() : " " + std::string(field_.unit);
@@ -613,7 +635,7 @@ std::string to_toml(const TravdConfig& config) {
     out += "\n[" + std::string(table) + "]\n";
     for (const Field& field : kFields) {
       if (field.table != table) continue;
-      std::string value, default_value, range;
+      std::string value, default_value, range, choices;
       std::visit(
           [&](auto ref) {
             using Ref = decltype(ref);
@@ -634,6 +656,10 @@ std::string to_toml(const TravdConfig& config) {
             } else if constexpr (std::is_same_v<Ref, BoolRef>) {
               value = ref(effective) ? "true" : "false";
               default_value = ref(defaults) ? "true" : "false";
+            } else if constexpr (std::is_same_v<Ref, ChoiceRef>) {
+              value = toml_string(std::string(ref.get(effective)));
+              default_value = toml_string(std::string(ref.get(defaults)));
+              choices = ref.choices("/");
             } else {
               value = toml_string(ref(effective));
               default_value = toml_string(ref(defaults));
@@ -642,11 +668,7 @@ std::string to_toml(const TravdConfig& config) {
           field.ref);
       out += "# " + std::string(field.doc) + ".\n# ";
       if (!field.unit.empty() && field.unit != "octal") out += "unit " + std::string(field.unit) + ", ";
-      if (!field.choices.empty()) {
-        std::string choices(field.choices);
-        for (char& c : choices) c = c == '|' ? '/' : c;
-        out += "one of " + choices + ", ";
-      }
+      if (!choices.empty()) out += "one of " + choices + ", ";
       if (!range.empty()) out += "range " + range + ", ";
       out += "default " + default_value + "\n" + std::string(field.key) + " = " + value + "\n";
     }

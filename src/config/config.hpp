@@ -25,17 +25,44 @@
 // exactness bound on field of view x max_depth_m) are left to the stage.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "core/enum_names.hpp"
 #include "fuse/traversability_map.hpp"
 #include "kinect/kinect_calibration.hpp"
 #include "normals/normals.hpp"
+#include "pipeline/frame_steps.hpp"
+#include "pose/pose_source.hpp"
 
 namespace travd {
+
+// The choices of the config, as enums (names: core/enum_names.hpp).
+// "realtime": frames at their recorded times; "fast": as fast as the pipeline
+// takes them, every frame (the stages then wait instead of dropping).
+enum class ReplayPacing : std::uint8_t { kRealtime, kFast };
+constexpr std::array<EnumName<ReplayPacing>, 2> enum_names(ReplayPacing) {
+  return {{{ReplayPacing::kRealtime, "realtime"}, {ReplayPacing::kFast, "fast"}}};
+}
+enum class DepthSourceKind : std::uint8_t { kReplay, kKinect };
+constexpr std::array<EnumName<DepthSourceKind>, 2> enum_names(DepthSourceKind) {
+  return {{{DepthSourceKind::kReplay, "replay"}, {DepthSourceKind::kKinect, "kinect"}}};
+}
+// "replay": the sequence's accelerometer.txt; "imu": the Xsens over CAN;
+// "kinect": the Kinect's own accelerometer.
+enum class GravitySourceKind : std::uint8_t { kReplay, kImu, kKinect };
+constexpr std::array<EnumName<GravitySourceKind>, 3> enum_names(GravitySourceKind) {
+  return {{{GravitySourceKind::kReplay, "replay"}, {GravitySourceKind::kImu, "imu"}, {GravitySourceKind::kKinect, "kinect"}}};
+}
+enum class GravityFallback : std::uint8_t { kNone, kKinect };
+constexpr std::array<EnumName<GravityFallback>, 2> enum_names(GravityFallback) {
+  return {{{GravityFallback::kNone, "none"}, {GravityFallback::kKinect, "kinect"}}};
+}
 
 // Recorded TUM-layout sequences: `travd replay` and the daemon's replay source.
 struct ReplayConfig {
@@ -47,16 +74,16 @@ struct ReplayConfig {
   // The daemon's replay source (daemon.source = "replay"); `travd replay`
   // takes its sequence on the command line instead.
   std::string sequence_dir;
-  std::string pacing = "realtime";  // "realtime": at the recorded rate; "fast": as fast as the pipeline takes
-  bool loop = false;                // start over at the end instead of going quiet (demos)
+  ReplayPacing pacing = ReplayPacing::kRealtime;
+  bool loop = false;  // start over at the end instead of going quiet (demos)
 };
 
 // The daemon as a whole: where depth and gravity come from.
 struct DaemonConfig {
-  std::string source = "replay";          // "replay" | "kinect"
-  std::string gravity = "replay";         // "replay" (the sequence's accelerometer) | "imu" (CAN) | "kinect"
-  std::string gravity_fallback = "none";  // "none" | "kinect": used while the primary gravity is stale
-  int frame_pool_slots = 8;               // depth frames in flight through the pipeline at most
+  DepthSourceKind source = DepthSourceKind::kReplay;
+  GravitySourceKind gravity = GravitySourceKind::kReplay;
+  GravityFallback gravity_fallback = GravityFallback::kNone;  // used while the primary gravity is stale
+  int frame_pool_slots = 8;  // depth frames in flight through the pipeline at most
   double input_stale_s = 0.5;             // no depth frame for this long: the map is flagged degraded
 };
 
@@ -111,30 +138,6 @@ struct CanConfig {
   bool require_filter_valid = true;
 };
 
-// Where the camera is: the replay's ground truth, odometry from the robot
-// base over UDP (include/travd/travd_odom.h), or nowhere (gravity only).
-struct PoseConfig {
-  std::string source = "replay";  // "replay" | "udp" | "none"
-  std::string udp_listen_host = "127.0.0.1";
-  int udp_port = 47300;
-  double max_interpolation_gap_s = 0.2;
-  double max_extrapolation_s = 0.1;
-  // Camera centre in the base frame (x forward, y left, z up) and the heading
-  // of its horizontal forward relative to base x. "udp" uses all four;
-  // "none" uses camera_z_m (the floor at map z = 0); "replay" none of them.
-  double camera_x_m = 0.0;
-  double camera_y_m = 0.0;
-  double camera_z_m = 0.0;
-  double camera_yaw_deg = 0.0;
-  // What the mount allows: a gravity estimate implying a camera pitched
-  // outside [min, max] below the horizon, or rolled by more than
-  // camera_roll_max_deg (upside down is +-180), is not used; the frame is
-  // flagged pose_unreliable (core/geometry.hpp defines pitch and roll).
-  double camera_pitch_down_min_deg = -30.0;
-  double camera_pitch_down_max_deg = 70.0;
-  double camera_roll_max_deg = 45.0;
-};
-
 // POSIX shared-memory map for the motion controller (include/travd/travd_shm.h).
 struct ShmConfig {
   bool enabled = true;
@@ -172,11 +175,14 @@ struct TravdConfig {
   ThreadsConfig threads;
   KinectConfig kinect;
   CanConfig can;
-  PoseConfig pose;
+  pose::PoseConfig pose;  // [pose]: the pose source's own config
   ShmConfig shm;
   UdpConfig udp;
   StatusConfig status;
 };
+
+// The per-frame method's part of the config (pipeline/frame_steps.hpp).
+inline EngineConfig engine_config(const TravdConfig& c) { return {c.normals, c.grid, c.label, c.fuse}; }
 
 // Reads and parses path; errors name path.
 TravdConfig load_config(const std::string& path);

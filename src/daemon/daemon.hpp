@@ -67,8 +67,9 @@ class Daemon {
   // status socket removed. Idempotent; well under a second.
   void stop();
 
-  // The status document as the socket serves it (housekeeping thread).
-  [[nodiscard]] nlohmann::json status() const;
+  // The status document, built by the same function the socket's copy is
+  // (daemon/status_document.hpp), fresh; housekeeping thread only.
+  [[nodiscard]] nlohmann::json status();
 
   struct Impl;
 

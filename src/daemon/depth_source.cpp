@@ -71,22 +71,6 @@ kinect::KinectSourceConfig kinect_config(const TravdConfig& config) {
 
 }  // namespace
 
-const char* to_string(Stage stage) {
-  switch (stage) {
-    case Stage::kAcquire: return "acquire";
-    case Stage::kNormals: return "normals";
-    case Stage::kLabel: return "label";
-    case Stage::kFuse: return "fuse";
-  }
-  return "?";
-}
-
-std::int64_t monotonic_now_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
-
 // ------------------------------------------------------------ replay
 
 ReplayDepthSource::ReplayDepthSource(const TravdConfig& config)
@@ -96,7 +80,7 @@ ReplayDepthSource::ReplayDepthSource(const TravdConfig& config)
         }
         return TumSequence::open(config.replay.sequence_dir, config.replay.max_time_difference_s);
       }()),
-      realtime_(config.replay.pacing == "realtime"),
+      realtime_(config.replay.pacing == ReplayPacing::kRealtime),
       loop_(config.replay.loop) {
   if (sequence_.size() == 0) throw InputError(sequence_.directory() + "/depth.txt", "lists no depth frames");
   error_.reserve(512);
@@ -216,7 +200,7 @@ nlohmann::json KinectDepthSource::status() const {
 }
 
 std::unique_ptr<DepthSource> make_depth_source(const TravdConfig& config) {
-  if (config.daemon.source == "kinect") return std::make_unique<KinectDepthSource>(config);
+  if (config.daemon.source == DepthSourceKind::kKinect) return std::make_unique<KinectDepthSource>(config);
   return std::make_unique<ReplayDepthSource>(config);
 }
 

@@ -33,6 +33,7 @@
 #include "io/png.hpp"
 #include "kinect/kinect_source.hpp"
 #include "rt/doorbell.hpp"
+#include "rt/monotonic_clock.hpp"
 
 namespace travd::daemon {
 
@@ -59,8 +60,7 @@ class DepthSource {
   [[nodiscard]] virtual const char* name() const noexcept = 0;
 };
 
-// CLOCK_MONOTONIC now, ns (the clock of every daemon timestamp).
-std::int64_t monotonic_now_ns() noexcept;
+using rt::monotonic_now_ns;
 
 class ReplayDepthSource final : public DepthSource {
  public:

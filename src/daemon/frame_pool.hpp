@@ -1,7 +1,7 @@
 // The frames in flight through the daemon's pipeline, allocated once at start.
 //
 // Purpose: every stage works on a FrameSlot it was handed by index through a
-// ring (pipeline.hpp), so no stage allocates, copies a frame into a queue, or
+// ring (pipeline_state.hpp), so no stage allocates, copies a frame into a queue, or
 // shares a buffer with another stage while working on it. A slot's buffers are
 // sized for the camera at construction and never resized afterwards.
 //
@@ -51,6 +51,7 @@ struct FrameSlot {
 
 class FramePool {
  public:
+  static constexpr std::size_t kMaxSlots = 64;  // = the rings' capacity (pipeline_state.hpp)
   FramePool(std::size_t slots, const Intrinsics& intrinsics, std::size_t max_columns);
 
   // A free slot's index, or nullopt when every slot is in flight. Acquisition

@@ -1,1 +1,1 @@
-travd_stage(pipeline SOURCES engine.cpp DEPS travd_normals travd_fuse)
+travd_stage(pipeline SOURCES frame_steps.cpp engine.cpp DEPS travd_normals travd_fuse)

@@ -6,51 +6,22 @@ namespace travd {
 
 Engine::Engine(const EngineConfig& config, const Intrinsics& intrinsics, NormalsPath path)
     : intrinsics_(intrinsics),
-      normal_estimator_(config.normals, intrinsics, path),
-      grid_(config.grid),
-      labeller_(config.label, config.grid.cell_m),
-      map_(config.fuse, config.grid.cell_m),
-      drop_jump_m_at_1m_(config.normals.discontinuity_jump_m_at_1m),
-      max_step_m_(config.label.max_step_m) {
-  const auto pixels = static_cast<std::size_t>(intrinsics.width_px) * static_cast<std::size_t>(intrinsics.height_px);
+      normals_step_(config.normals, intrinsics, path),
+      label_step_(config, intrinsics),
+      map_(config.fuse, config.grid.cell_m) {
   normals_.resize(intrinsics.width_px, intrinsics.height_px);
-  // A frame's x-y footprint within the sensor range, in columns, with margin.
-  const double extent_cells = 2.0 * config.normals.max_depth_m / config.grid.cell_m + 4.0;
-  const auto max_columns = static_cast<std::size_t>(extent_cells * extent_cells);
-  grid_.reserve(pixels, max_columns);
-  labels_.reserve(pixels);
-  labeller_.reserve(pixels);
+  labels_.reserve(max_columns_per_frame(config.normals, config.grid));
   map_.reserve_tiles(256);
-  drops_.reserve(4 * pixels);
-  truncated_.reserve(4 * pixels);
 }
 
 FrameStats Engine::label_only(const DepthImage& depth, const CameraToMap& camera_to_map) {
-  normal_estimator_.compute(depth, normals_);
-  grid_.build(normals_.points_m, normals_.normals, camera_to_map);
-  if (labeller_.config().detect_drops) {
-    find_drop_edges(normals_, camera_to_map, grid_.cell_m(), max_step_m_, drop_jump_m_at_1m_, drops_);
-  }
-  if (labeller_.config().distrust_truncated_columns) {
-    find_truncated_columns(normals_, camera_to_map, grid_.cell_m(), truncated_);
-  }
-  labeller_.label(grid_, camera_to_map.translation(), labels_, drops_, truncated_);
-  // Counted from the cells (thousands) rather than the pixels (hundreds of thousands).
-  FrameStats stats;
-  for (const GridCell& cell : grid_.cells()) {
-    stats.valid_points += cell.point_count;
-    stats.valid_normals += cell.normal_count;
-  }
-  stats.columns = labels_.columns.size();
-  for (const ColumnLabel& c : labels_.columns) {
-    stats.non_traversable_columns += c.label == Traversability::kNonTraversable ? 1u : 0u;
-  }
-  return stats;
+  normals_step_.run(depth, normals_);
+  return label_step_.run(normals_, camera_to_map, labels_);
 }
 
 FrameStats Engine::process(const DepthImage& depth, const CameraToMap& camera_to_map) {
   const FrameStats stats = label_only(depth, camera_to_map);
-  map_.integrate(labels_);
+  fuse_step(map_, labels_);
   return stats;
 }
 

@@ -1,10 +1,11 @@
-// The whole per-frame method in one place: depth -> normals -> sparse grid ->
-// labels -> fused map, single-threaded.
+// The whole per-frame method on one thread: the steps of
+// pipeline/frame_steps.hpp run in their order, depth -> normals -> sparse
+// grid -> labels -> fused map.
 //
-// Purpose: the replay and label commands use it directly; the daemon runs the
-// same stages on separate threads and uses it as the reference of what one
-// frame must produce. It owns every per-frame buffer, sized at construction for
-// the given intrinsics, so process() does not allocate after the first frames.
+// Purpose: the replay and label commands use it directly; the daemon runs
+// the same steps on separate threads. It owns every per-frame buffer, sized
+// at construction for the given intrinsics, so process() does not allocate
+// after the first frames.
 //
 // Contract: no I/O, no clock, no threads. camera_to_map must be a rigid
 // transform into a gravity-aligned map frame (z up).
@@ -13,25 +14,9 @@
 #include <cstddef>
 #include <optional>
 
-#include "fuse/traversability_map.hpp"
-#include "label/labeller.hpp"
-#include "normals/normals.hpp"
+#include "pipeline/frame_steps.hpp"
 
 namespace travd {
-
-struct EngineConfig {
-  NormalsConfig normals;
-  GridConfig grid;
-  LabelConfig label;
-  FuseConfig fuse;
-};
-
-struct FrameStats {
-  std::size_t valid_points = 0;   // points that went into the grid
-  std::size_t valid_normals = 0;
-  std::size_t columns = 0;
-  std::size_t non_traversable_columns = 0;
-};
 
 class Engine {
  public:
@@ -43,25 +28,20 @@ class Engine {
   FrameStats label_only(const DepthImage& depth, const CameraToMap& camera_to_map);
 
   [[nodiscard]] const NormalImage& normals() const { return normals_; }
-  [[nodiscard]] const SparseGrid& grid() const { return grid_; }
+  [[nodiscard]] const SparseGrid& grid() const { return label_step_.grid(); }
   [[nodiscard]] const FrameLabels& labels() const { return labels_; }
   [[nodiscard]] const TraversabilityMap& map() const { return map_; }
   [[nodiscard]] TraversabilityMap& map() { return map_; }
   [[nodiscard]] const Intrinsics& intrinsics() const { return intrinsics_; }
-  [[nodiscard]] NormalsPath normals_path() const { return normal_estimator_.path(); }
+  [[nodiscard]] NormalsPath normals_path() const { return normals_step_.path(); }
 
  private:
   Intrinsics intrinsics_;
-  NormalEstimator normal_estimator_;
-  SparseGrid grid_;
-  Labeller labeller_;
+  NormalsStep normals_step_;
+  LabelStep label_step_;
   TraversabilityMap map_;
   NormalImage normals_;
   FrameLabels labels_;
-  std::vector<DropEdge> drops_;
-  std::vector<TruncatedColumn> truncated_;
-  double drop_jump_m_at_1m_;
-  double max_step_m_;
 };
 
 // Camera-to-map transform from gravity alone: camera at the map origin, map z

@@ -1,5 +1,7 @@
 #include "pose/pose_source.hpp"
 
+#include <stdexcept>
+
 #include "core/geometry.hpp"
 
 namespace travd::pose {
@@ -56,22 +58,6 @@ const char* to_string(PoseReason reason) noexcept {
     case PoseReason::kOdometryContended: return "odometry_contended";
   }
   return "unknown";
-}
-
-const char* to_string(PoseSourceKind kind) noexcept {
-  switch (kind) {
-    case PoseSourceKind::kReplay: return "replay";
-    case PoseSourceKind::kUdp: return "udp";
-    case PoseSourceKind::kNone: return "none";
-  }
-  return "unknown";
-}
-
-std::optional<PoseSourceKind> parse_pose_source_kind(std::string_view text) noexcept {
-  if (text == "replay") return PoseSourceKind::kReplay;
-  if (text == "udp") return PoseSourceKind::kUdp;
-  if (text == "none") return PoseSourceKind::kNone;
-  return std::nullopt;
 }
 
 PoseEstimate PoseSource::record(const PoseEstimate& e) noexcept {
@@ -178,7 +164,10 @@ std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config) {
   }
   UdpOdometryPoseSourceConfig udp;
   udp.receiver.listen_host = config.udp_listen_host;
-  udp.receiver.port = config.udp_port;
+  if (config.udp_port < 0 || config.udp_port > 65535) {
+    throw std::invalid_argument("PoseConfig: udp_port must be in [0, 65535]");
+  }
+  udp.receiver.port = static_cast<std::uint16_t>(config.udp_port);
   udp.history.max_interpolation_gap_s = config.max_interpolation_gap_s;
   udp.history.max_extrapolation_s = config.max_extrapolation_s;
   udp.mount = config.mount;

@@ -29,6 +29,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/enum_names.hpp"
 #include "core/types.hpp"
 #include "pose/camera_pose.hpp"
 #include "pose/pose_history.hpp"
@@ -169,18 +170,28 @@ class UdpOdometryPoseSource final : public PoseSource {
   std::array<std::atomic<std::uint64_t>, kPoseFitCount> by_fit_{};
 };
 
-// The [pose] config table (docs: daemon-spec.md), in one typed struct.
+// The [pose] config table (src/config reads it into this struct directly).
 enum class PoseSourceKind : std::uint8_t { kReplay, kUdp, kNone };
-[[nodiscard]] std::optional<PoseSourceKind> parse_pose_source_kind(std::string_view text) noexcept;
-[[nodiscard]] const char* to_string(PoseSourceKind kind) noexcept;
+constexpr std::array<EnumName<PoseSourceKind>, 3> enum_names(PoseSourceKind) {
+  return {{{PoseSourceKind::kReplay, "replay"}, {PoseSourceKind::kUdp, "udp"}, {PoseSourceKind::kNone, "none"}}};
+}
 
 struct PoseConfig {
   PoseSourceKind source = PoseSourceKind::kReplay;
   std::string udp_listen_host = "127.0.0.1";
-  std::uint16_t udp_port = TRAVD_ODOM_DEFAULT_PORT;
+  int udp_port = TRAVD_ODOM_DEFAULT_PORT;  // 0 = any free port (tests)
   double max_interpolation_gap_s = 0.2;
   double max_extrapolation_s = 0.1;
+  // Where the camera sits on the base ("udp" uses all of it; "none" lifts
+  // the map by camera_z_m so the floor is at z = 0; "replay" none of it).
   CameraMount mount;
+  // What the mount allows: a gravity estimate implying a camera pitched
+  // outside [min, max] below the horizon, or rolled by more than
+  // camera_roll_max_deg (upside down is +-180), is not used; the frame is
+  // flagged pose_unreliable (core/geometry.hpp defines pitch and roll).
+  double camera_pitch_down_min_deg = -30.0;
+  double camera_pitch_down_max_deg = 70.0;
+  double camera_roll_max_deg = 45.0;
 };
 
 // Builds the configured source (not started). Throws InputError for the UDP

@@ -241,9 +241,9 @@ TEST_CASE("daemon tables: values, choices, octal modes and hex ids", "[config]")
       "[udp]\nenabled = true\nport = 6000\ndecimation = 3\n"
       "[status]\nsocket_path = \"/tmp/s.sock\"\nsocket_mode = 0o600\n",
       kSource);
-  CHECK(c.daemon.source == "kinect");
-  CHECK(c.daemon.gravity == "imu");
-  CHECK(c.daemon.gravity_fallback == "kinect");
+  CHECK(c.daemon.source == travd::DepthSourceKind::kKinect);
+  CHECK(c.daemon.gravity == travd::GravitySourceKind::kImu);
+  CHECK(c.daemon.gravity_fallback == travd::GravityFallback::kKinect);
   CHECK(c.daemon.frame_pool_slots == 12);
   CHECK(c.threads.normals_cpu == 1);
   CHECK(c.threads.normals_fifo_priority == 50);
@@ -251,9 +251,9 @@ TEST_CASE("daemon tables: values, choices, octal modes and hex ids", "[config]")
   CHECK(c.can.interface == "vcan0");
   CHECK(c.can.quaternion_id == 0x22);
   CHECK(c.can.imu_axes_in_camera == "z,-x,-y");
-  CHECK(c.pose.source == "udp");
+  CHECK(c.pose.source == travd::pose::PoseSourceKind::kUdp);
   CHECK(c.pose.udp_port == 5000);
-  CHECK(c.pose.camera_z_m == 0.4);
+  CHECK(c.pose.mount.camera_z_m == 0.4);
   CHECK(c.shm.name == "/robot_map");
   CHECK(c.shm.mode == 0600);
   CHECK(c.shm.width_cells == 256);

@@ -64,6 +64,7 @@ struct DaemonTestConfig {
   std::string pose_source = "replay";
   std::string sequence_dir;
   bool loop = false;
+  std::string pacing = "realtime";
   std::string shm_name;
   int window_cells = 120;
   bool udp_enabled = false;
@@ -82,7 +83,7 @@ struct DaemonTestConfig {
     t += "gravity = \"" + gravity + "\"\n";
     t += "\n[replay]\n";
     t += "sequence_dir = \"" + sequence_dir + "\"\n";
-    t += "pacing = \"realtime\"\n";
+    t += "pacing = \"" + pacing + "\"\n";
     t += std::string("loop = ") + (loop ? "true" : "false") + "\n";
     t += "\n[kinect]\n";
     if (!accel_axes_in_camera.empty()) t += "accel_axes_in_camera = \"" + accel_axes_in_camera + "\"\n";

@@ -258,7 +258,7 @@ TEST_CASE("travd run on a replay: ready after the first map, shm and UDP agree, 
   CHECK(served.udp.enabled);
   CHECK(served.udp.port == udp.port());
   CHECK(served.status.socket_path == config.status_socket);
-  CHECK(served.pose.source == "replay");
+  CHECK(served.pose.source == travd::pose::PoseSourceKind::kReplay);
 
   // --- SIGTERM: STOPPING=1, exit 0 within a second, the segment left consistent.
   const auto sigterm_at = stop_cleanly(daemon, SIGTERM, "SIGTERM", test);

@@ -169,7 +169,7 @@ class MemoryDepthSource final : public DepthSource {
 
 TravdConfig test_config(const std::string& shm_name) {
   TravdConfig c;
-  c.pose.source = "replay";  // the memory source carries ground truth
+  c.pose.source = travd::pose::PoseSourceKind::kReplay;  // the memory source carries ground truth
   c.daemon.input_stale_s = 0.3;
   c.shm.name = shm_name;
   c.shm.width_cells = 128;
@@ -183,7 +183,7 @@ std::string unique_shm_name(const char* what) {
   return std::string("/travd_pipeline_") + what + "_" + std::to_string(getpid());
 }
 
-std::uint64_t frames_processed(const Daemon& daemon) { return daemon.status()["frames"]["processed"].get<std::uint64_t>(); }
+std::uint64_t frames_processed(Daemon& daemon) { return daemon.status()["frames"]["processed"].get<std::uint64_t>(); }
 
 // Waits (housekeeping as the main loop would) until pred holds; false on
 // timeout. pred may take the housekeeping result.
@@ -406,7 +406,7 @@ TEST_CASE("pipeline: gravity the mount cannot have is not used, and the map says
   {
     const std::string shm = unique_shm_name("upside_down_none");
     TravdConfig config = test_config(shm);
-    config.pose.source = "none";
+    config.pose.source = travd::pose::PoseSourceKind::kNone;
     MemoryDepthSource::Options options;
     options.upside_down_gravity = true;
     Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));

@@ -235,10 +235,11 @@ TEST_CASE("lookups allocate nothing after warm-up", "[pose_source][allocation]")
 }
 
 TEST_CASE("the [pose] config picks the source", "[pose_source]") {
-  CHECK(parse_pose_source_kind("replay") == PoseSourceKind::kReplay);
-  CHECK(parse_pose_source_kind("udp") == PoseSourceKind::kUdp);
-  CHECK(parse_pose_source_kind("none") == PoseSourceKind::kNone);
-  CHECK_FALSE(parse_pose_source_kind("gps"));
+  CHECK(travd::enum_from_name<PoseSourceKind>("replay") == PoseSourceKind::kReplay);
+  CHECK(travd::enum_from_name<PoseSourceKind>("udp") == PoseSourceKind::kUdp);
+  CHECK(travd::enum_from_name<PoseSourceKind>("none") == PoseSourceKind::kNone);
+  CHECK_FALSE(travd::enum_from_name<PoseSourceKind>("gps"));
+  CHECK(travd::name_of(PoseSourceKind::kUdp) == "udp");
   PoseConfig config;
   config.source = PoseSourceKind::kNone;
   CHECK(std::string(make_pose_source(config)->name()) == "none");

@@ -1,0 +1,74 @@
+#include "app/sequence_replay.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include "core/error.hpp"
+#include "core/geometry.hpp"
+
+namespace travd::app {
+namespace {
+
+// The frame's camera-to-map transform, or InputError naming its line.
+CameraToMap pose_of(const TumSequence& sequence, const TumFrame& frame, const TravdConfig& config,
+                    SequenceReplayResult& result) {
+  if (!sequence.has_poses()) {
+    const auto aligned = frame.gravity_cam ? camera_to_map_from_gravity(*frame.gravity_cam) : std::nullopt;
+    if (!aligned) {
+      throw InputError(sequence.directory() + "/depth.txt", frame.depth_txt_line,
+                       "frame has no usable accelerometer sample to align it with gravity");
+    }
+    return *aligned;
+  }
+  if (!frame.camera_to_world) {
+    throw InputError(sequence.directory() + "/depth.txt", frame.depth_txt_line,
+                     "frame at t=" + std::to_string(frame.timestamp_s) + " has no ground-truth pose within " +
+                         std::to_string(config.replay.max_time_difference_s) + " s");
+  }
+  const CameraToMap camera_to_map = *frame.camera_to_world;
+  if (frame.gravity_cam) {
+    const double deg = gravity_disagreement_deg(camera_to_map, *frame.gravity_cam);
+    result.worst_gravity_deg = std::max(result.worst_gravity_deg, deg);
+    if (deg > config.replay.max_gravity_disagreement_deg && result.gravity_warnings++ < 3) {
+      std::fprintf(stderr,
+                   "travd: warning: %s/depth.txt:%d: accelerometer disagrees with the pose's vertical by %.1f deg "
+                   "(limit %.1f)\n",
+                   sequence.directory().c_str(), frame.depth_txt_line, deg, config.replay.max_gravity_disagreement_deg);
+    }
+  }
+  return camera_to_map;
+}
+
+}  // namespace
+
+SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdConfig& config, Engine& engine,
+                                     std::size_t frame_count, const AfterFrame& after_frame) {
+  if (!sequence.has_poses() && !sequence.has_accelerometer()) {
+    throw InputError(sequence.directory(),
+                     "neither groundtruth.txt nor accelerometer.txt: cannot align the map with gravity");
+  }
+  SequenceReplayResult result;
+  DepthImage depth;
+  Gray16Image scratch;
+  for (std::size_t i = 0; i < std::min(frame_count, sequence.size()); ++i) {
+    try {
+      const CameraToMap camera_to_map = pose_of(sequence, sequence.frame(i), config, result);
+      sequence.load_depth(i, depth, scratch);
+      engine.process(depth, camera_to_map);
+      ++result.processed;
+      if (after_frame) after_frame(i, engine, camera_to_map);
+    } catch (const InputError& e) {
+      // A bad frame costs that frame, not the map built so far.
+      ++result.bad_frames;
+      std::fprintf(stderr, "travd: frame %zu skipped: %s\n", i, e.what());
+    }
+  }
+  if (result.gravity_warnings > 3) {
+    std::fprintf(stderr, "travd: warning: %zu frames in all with accelerometer/pose disagreement > %.1f deg\n",
+                 result.gravity_warnings, config.replay.max_gravity_disagreement_deg);
+  }
+  return result;
+}
+
+}  // namespace travd::app

@@ -1,0 +1,160 @@
+#include "daemon/fuse_stage.hpp"
+
+#include <algorithm>
+#include <exception>
+
+#include "pipeline/frame_steps.hpp"
+#include "travd/travd_shm.h"
+
+namespace travd::daemon {
+namespace {
+
+// The map snapshot for the status socket is refreshed at most this often.
+constexpr std::int64_t kSnapshotPeriodNs = 200'000'000;
+
+MapSummary initial_summary(int width_cells, int height_cells) {
+  MapSummary initial;
+  initial.states.assign(static_cast<std::size_t>(width_cells) * static_cast<std::size_t>(height_cells),
+                        static_cast<std::uint8_t>(CellState::kUnobserved));
+  return initial;
+}
+
+}  // namespace
+
+FuseStage::FuseStage(const FuseConfig& fuse, double cell_m, std::unique_ptr<ShmMapWriter> shm,
+                     std::unique_ptr<udp::UdpMapSender> udp_sender, int snapshot_width_cells, int snapshot_height_cells,
+                     const DegradedInputs& degraded)
+    : summary(initial_summary(snapshot_width_cells, snapshot_height_cells)),
+      map_(fuse, cell_m),
+      shm_(std::move(shm)),
+      udp_sender_(std::move(udp_sender)),
+      snapshot_width_cells_(snapshot_width_cells),
+      snapshot_height_cells_(snapshot_height_cells),
+      degraded_(degraded),
+      snapshot_states_(initial_summary(snapshot_width_cells, snapshot_height_cells).states) {
+  // 1024 tiles of 64 x 64 cells: an area of about 80 m x 80 m at 4 cm before
+  // the map has to grow (the one allocation fusion may make).
+  map_.reserve_tiles(1024);
+}
+
+std::uint32_t FuseStage::current_degraded_bits(const PipelineState& pipeline, std::int64_t now_ns) const {
+  std::uint32_t bits = 0;
+  const auto stale_ns = static_cast<std::int64_t>(degraded_.input_stale_s * 1e9);
+  if (now_ns - pipeline.last_arrival_ns.load(std::memory_order_relaxed) > stale_ns || !degraded_.source->streaming()) {
+    bits |= TRAVD_SHM_DEGRADED_INPUT_STALE;
+  }
+  if (now_ns - pipeline.last_drop_ns.load(std::memory_order_relaxed) < kOverrunWindowNs) {
+    bits |= TRAVD_SHM_DEGRADED_OVERRUN;
+  }
+  if (pipeline.gravity_stale_now.load(std::memory_order_relaxed)) bits |= TRAVD_SHM_DEGRADED_POSE_UNRELIABLE;
+  // Also without new depth frames: a republished map must say when the IMU went silent.
+  if (degraded_.can != nullptr &&
+      CanImuReader::monotonic_now_s() - degraded_.can->last_gravity_message_s() > degraded_.can_stale_after_s) {
+    bits |= TRAVD_SHM_DEGRADED_POSE_UNRELIABLE;
+  }
+  return bits;
+}
+
+void FuseStage::fill_summary(std::int64_t now_ns, std::int64_t capture_ns, std::uint32_t bits) {
+  MapSummary& out = summary.back();
+  out.map_sequence = map_sequence_;
+  out.observed_cells = map_.observed_cells();
+  out.capture_time_ns = capture_ns;
+  out.publish_time_ns = now_ns;
+  out.degraded_bits = bits;
+  out.camera_position_m = last_camera_position_m_;
+  if (udp_sender_) out.udp = udp_sender_->counters();
+  if (now_ns - last_snapshot_ns_ >= kSnapshotPeriodNs) {
+    // The cell states for `travctl snapshot`, at a few Hz: a pass over the
+    // window costs about as much as fusing a frame.
+    last_snapshot_ns_ = now_ns;
+    const udp::WindowPlacement window = udp::place_window(
+        map_.cell_m(), last_camera_position_m_.head<2>(), static_cast<std::uint16_t>(snapshot_width_cells_),
+        static_cast<std::uint16_t>(snapshot_height_cells_));
+    snapshot_min_ix_ = window.min_ix;
+    snapshot_min_iy_ = window.min_iy;
+    std::size_t k = 0;
+    for (int row = 0; row < snapshot_height_cells_; ++row) {
+      for (int column = 0; column < snapshot_width_cells_; ++column) {
+        snapshot_states_[k++] = static_cast<std::uint8_t>(map_.state(window.min_ix + column, window.min_iy + row));
+      }
+    }
+  }
+  // The triple buffer's slots rotate, so the back slot may hold an older
+  // window: copy the current one in (a memcpy of the preallocated window).
+  out.window_min_ix = snapshot_min_ix_;
+  out.window_min_iy = snapshot_min_iy_;
+  std::copy(snapshot_states_.begin(), snapshot_states_.end(), out.states.begin());
+  summary.publish();
+}
+
+void FuseStage::publish(PipelineState& pipeline, const FrameSlot* slot, std::int64_t now_ns) {
+  std::uint32_t bits = current_degraded_bits(pipeline, now_ns);
+  std::int64_t capture_ns = last_publish_capture_ns_;
+  if (slot != nullptr) {
+    bits |= slot->degraded_bits;
+    last_frame_bits_ = slot->degraded_bits;
+    capture_ns = slot->capture_time_ns;
+    last_camera_position_m_ = slot->camera_to_map.translation();
+    last_camera_orientation_ = Eigen::Quaterniond(slot->camera_to_map.rotation());
+  } else {
+    bits |= last_frame_bits_ & TRAVD_SHM_DEGRADED_TRUNCATED_VIEW;
+  }
+  RobotPose robot;
+  robot.position_m = last_camera_position_m_;
+  robot.orientation = last_camera_orientation_;
+  ++map_sequence_;
+  try {
+    if (shm_) {
+      shm_->publish(map_, robot.position_m.x(), robot.position_m.y(), robot, static_cast<std::uint64_t>(capture_ns),
+                    bits);
+    }
+  } catch (const std::exception& e) {
+    // Only a non-finite or absurd camera position gets here; the previous map stays.
+    pipeline.counters.publish_errors.add();
+    pipeline.log_of(Stage::kFuse)
+        .post("shm: map %llu not published: %s", static_cast<unsigned long long>(map_sequence_), e.what());
+  }
+  if (udp_sender_) {
+    udp_sender_->publish(map_, robot.position_m.head<2>(), static_cast<std::uint64_t>(capture_ns), bits,
+                         map_sequence_);
+  }
+  last_publish_capture_ns_ = capture_ns;
+  pipeline.published_degraded_bits.store(bits, std::memory_order_relaxed);
+  pipeline.counters.maps_published.add();
+  fill_summary(now_ns, capture_ns, bits);
+  if (!have_published_) {
+    have_published_ = true;
+    pipeline.first_map_published.store(true, std::memory_order_release);
+  }
+}
+
+void FuseStage::run(PipelineState& pipeline) {
+  std::int64_t last_publish_ns = 0;
+  while (pipeline.keep_running(Stage::kFuse)) {
+    const auto index = pipeline.take(Stage::kFuse);
+    const std::int64_t now_ns = monotonic_now_ns();
+    if (!index) {
+      // No frame: keep the controllers' view honest. Once input is stale the
+      // last map is republished with the reason, so a reader sees it at once
+      // (and sees the daemon alive) instead of guessing from the map's age.
+      if (have_published_ && (current_degraded_bits(pipeline, now_ns) & TRAVD_SHM_DEGRADED_INPUT_STALE) != 0 &&
+          now_ns - last_publish_ns >= kIdleWait.count()) {
+        publish(pipeline, nullptr, now_ns);
+        pipeline.counters.republished_stale.add();
+        last_publish_ns = now_ns;
+      }
+      continue;
+    }
+    FrameSlot& slot = pipeline.pool.slot(*index);
+    fuse_step(map_, slot.labels);
+    pipeline.counters.fused.add();
+    publish(pipeline, &slot, now_ns);
+    last_publish_ns = now_ns;
+    pipeline.arrival_to_publish.record(std::chrono::nanoseconds(monotonic_now_ns() - slot.arrival_time_ns));
+    pipeline.finish(Stage::kFuse, slot, now_ns);
+    pipeline.pool.release(*index);
+  }
+}
+
+}  // namespace travd::daemon

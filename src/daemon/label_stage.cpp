@@ -1,0 +1,37 @@
+#include "daemon/label_stage.hpp"
+
+#include "travd/travd_shm.h"
+
+namespace travd::daemon {
+
+void LabelStage::run(PipelineState& pipeline) {
+  while (pipeline.keep_running(Stage::kLabel)) {
+    const auto index = pipeline.take(Stage::kLabel);
+    if (!index) continue;
+    FrameSlot& slot = pipeline.pool.slot(*index);
+    const std::int64_t start_ns = monotonic_now_ns();
+    pose::PoseQuery query;
+    query.capture_time_s = static_cast<double>(slot.capture_time_ns) * 1e-9;
+    query.gravity_cam = slot.gravity_cam;
+    query.ground_truth_camera_to_map = slot.ground_truth;
+    const pose::PoseEstimate pose = pose_source_.lookup(query);
+    if (!pose.usable()) {
+      pipeline.counters.without_pose.add();
+      if (!slot.gravity_cam) pipeline.counters.without_gravity.add();
+      pipeline.pool.release(*index);
+      continue;
+    }
+    slot.camera_to_map = pose.camera_to_map;
+    slot.camera_to_map.translation().z() += lift_m_;
+    slot.pose_reliable = pose.status == pose::PoseStatus::kGood && !slot.gravity_stale;
+    if (!slot.pose_reliable) {
+      pipeline.counters.unreliable_pose.add();
+      slot.degraded_bits |= TRAVD_SHM_DEGRADED_POSE_UNRELIABLE;
+    }
+    step_.run(slot.normals, slot.camera_to_map, slot.labels);
+    pipeline.finish(Stage::kLabel, slot, start_ns);
+    pipeline.hand_on(*index, Stage::kFuse);
+  }
+}
+
+}  // namespace travd::daemon

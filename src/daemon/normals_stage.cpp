@@ -1,0 +1,44 @@
+#include "daemon/normals_stage.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/error.hpp"
+#include "travd/travd_shm.h"
+
+namespace travd::daemon {
+namespace {
+
+NormalsStep make_step(const NormalsConfig& config, const Intrinsics& intrinsics) {
+  try {
+    return NormalsStep(config, intrinsics);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("[normals]", std::string("unusable for this camera: ") + e.what());
+  }
+}
+
+}  // namespace
+
+NormalsStage::NormalsStage(const NormalsConfig& config, const Intrinsics& intrinsics)
+    : step_(make_step(config, intrinsics)) {}
+
+void NormalsStage::run(PipelineState& pipeline) {
+  while (pipeline.keep_running(Stage::kNormals)) {
+    const auto index = pipeline.take(Stage::kNormals);
+    if (!index) continue;
+    FrameSlot& slot = pipeline.pool.slot(*index);
+    const std::int64_t start_ns = monotonic_now_ns();
+    std::size_t valid = 0;
+    for (const float d : slot.depth.depth_m) valid += (d > 0.0f && std::isfinite(d)) ? 1u : 0u;
+    slot.valid_depth_pixels = valid;
+    if (static_cast<double>(valid) < kMinValidDepthFraction * static_cast<double>(slot.depth.depth_m.size())) {
+      slot.degraded_bits |= TRAVD_SHM_DEGRADED_TRUNCATED_VIEW;
+    }
+    step_.run(slot.depth, slot.normals);
+    pipeline.finish(Stage::kNormals, slot, start_ns);
+    pipeline.hand_on(*index, Stage::kLabel);
+  }
+}
+
+}  // namespace travd::daemon
