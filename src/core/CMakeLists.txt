@@ -1,1 +1,1 @@
-travd_stage(core SOURCES geometry.cpp DEPS Eigen3::Eigen)
+travd_stage(core SOURCES geometry.cpp crc32.cpp DEPS Eigen3::Eigen)

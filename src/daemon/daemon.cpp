@@ -599,8 +599,8 @@ void Daemon::Impl::fill_summary(std::int64_t now_ns, const Eigen::Vector3d& came
     // The cell states for `travctl snapshot`, at a few Hz: a pass over the
     // window costs about as much as fusing a frame.
     last_snapshot_ns = now_ns;
-    const udp::WindowPlacement window =
-        udp::place_window(map.cell_m(), camera_position_m.head<2>(), static_cast<std::uint16_t>(snapshot_width_cells),
+    const WindowPlacement window =
+        place_window(map.cell_m(), camera_position_m.head<2>(), static_cast<std::uint16_t>(snapshot_width_cells),
                           static_cast<std::uint16_t>(snapshot_height_cells));
     snapshot_min_ix = window.min_ix;
     snapshot_min_iy = window.min_iy;

@@ -1,40 +1,18 @@
 #include "pose/odometry_datagram.hpp"
 
-#include <array>
 #include <bit>
 #include <cmath>
 
-#include "udp/udp_map.hpp"
+#include "core/crc32.hpp"
+#include "core/little_endian.hpp"
 
 namespace travd::pose {
 namespace {
 
-// Explicit byte order, so the wire does not depend on the host's.
-void store_u16(std::uint8_t* out, std::uint16_t value) noexcept {
-  out[0] = static_cast<std::uint8_t>(value);
-  out[1] = static_cast<std::uint8_t>(value >> 8);
-}
-void store_u32(std::uint8_t* out, std::uint32_t value) noexcept {
-  for (int i = 0; i < 4; ++i) out[i] = static_cast<std::uint8_t>(value >> (8 * i));
-}
-void store_u64(std::uint8_t* out, std::uint64_t value) noexcept {
-  for (int i = 0; i < 8; ++i) out[i] = static_cast<std::uint8_t>(value >> (8 * i));
-}
-void store_f64(std::uint8_t* out, double value) noexcept { store_u64(out, std::bit_cast<std::uint64_t>(value)); }
-std::uint16_t load_u16(const std::uint8_t* in) noexcept {
-  return static_cast<std::uint16_t>(in[0] | (static_cast<unsigned>(in[1]) << 8));
-}
-std::uint32_t load_u32(const std::uint8_t* in) noexcept {
-  std::uint32_t value = 0;
-  for (int i = 3; i >= 0; --i) value = (value << 8) | in[i];
-  return value;
-}
-std::uint64_t load_u64(const std::uint8_t* in) noexcept {
-  std::uint64_t value = 0;
-  for (int i = 7; i >= 0; --i) value = (value << 8) | in[i];
-  return value;
-}
-double load_f64(const std::uint8_t* in) noexcept { return std::bit_cast<double>(load_u64(in)); }
+// Explicit byte order (core/little_endian.hpp), so the wire does not depend
+// on the host's.
+void store_f64(std::uint8_t* out, double value) noexcept { store_le64(out, std::bit_cast<std::uint64_t>(value)); }
+double load_f64(const std::uint8_t* in) noexcept { return std::bit_cast<double>(load_le64(in)); }
 
 // Offsets of travd_odom.h, named once here.
 constexpr std::size_t kMagicAt = 0, kVersionAt = 4, kHeaderSizeAt = 6, kSequenceAt = 8, kFlagsAt = 12,
@@ -60,47 +38,42 @@ const char* to_string(DecodeResult result) noexcept {
 }
 
 std::uint32_t odometry_crc(std::span<const std::uint8_t> datagram) noexcept {
-  static constexpr std::array<std::uint8_t, 4> kZeroCrc{};
-  std::uint32_t running = udp::kCrc32Initial;
-  running = udp::crc32_update(running, datagram.first(kCrcAt));
-  running = udp::crc32_update(running, kZeroCrc);
-  running = udp::crc32_update(running, datagram.subspan(kCrcAt + kZeroCrc.size()));
-  return udp::crc32_finish(running);
+  return crc32_with_zeroed_field(datagram, kCrcAt);
 }
 
 void encode_odometry(const OdometryMessage& message, std::span<std::uint8_t, kOdometryDatagramBytes> out) noexcept {
   std::uint8_t* p = out.data();
-  store_u32(p + kMagicAt, TRAVD_ODOM_MAGIC);
-  store_u16(p + kVersionAt, TRAVD_ODOM_VERSION);
-  store_u16(p + kHeaderSizeAt, TRAVD_ODOM_DATAGRAM_BYTES);
-  store_u32(p + kSequenceAt, message.sequence);
-  store_u32(p + kFlagsAt, message.flags);
-  store_u64(p + kTimestampAt, message.timestamp_ns);
+  store_le32(p + kMagicAt, TRAVD_ODOM_MAGIC);
+  store_le16(p + kVersionAt, TRAVD_ODOM_VERSION);
+  store_le16(p + kHeaderSizeAt, TRAVD_ODOM_DATAGRAM_BYTES);
+  store_le32(p + kSequenceAt, message.sequence);
+  store_le32(p + kFlagsAt, message.flags);
+  store_le64(p + kTimestampAt, message.timestamp_ns);
   for (int i = 0; i < 3; ++i) store_f64(p + kPositionAt + 8 * static_cast<std::size_t>(i), message.position_m[i]);
   store_f64(p + kOrientationAt + 0, message.orientation.w());
   store_f64(p + kOrientationAt + 8, message.orientation.x());
   store_f64(p + kOrientationAt + 16, message.orientation.y());
   store_f64(p + kOrientationAt + 24, message.orientation.z());
-  store_u32(p + kCrcAt, 0);
-  store_u32(p + kReservedAt, 0);
-  store_u32(p + kCrcAt, odometry_crc(out));
+  store_le32(p + kCrcAt, 0);
+  store_le32(p + kReservedAt, 0);
+  store_le32(p + kCrcAt, odometry_crc(out));
 }
 
 DecodeResult decode_odometry(std::span<const std::uint8_t> datagram, OdometryMessage& out) noexcept {
   if (datagram.size() < kOdometryDatagramBytes) return DecodeResult::kBadLength;
   const std::uint8_t* p = datagram.data();
-  if (load_u32(p + kMagicAt) != TRAVD_ODOM_MAGIC) return DecodeResult::kBadMagic;
-  if (load_u16(p + kVersionAt) != TRAVD_ODOM_VERSION) return DecodeResult::kBadVersion;
-  const std::uint16_t header_size = load_u16(p + kHeaderSizeAt);
+  if (load_le32(p + kMagicAt) != TRAVD_ODOM_MAGIC) return DecodeResult::kBadMagic;
+  if (load_le16(p + kVersionAt) != TRAVD_ODOM_VERSION) return DecodeResult::kBadVersion;
+  const std::uint16_t header_size = load_le16(p + kHeaderSizeAt);
   if (header_size < kOdometryDatagramBytes) return DecodeResult::kBadHeaderSize;
   if (datagram.size() != header_size) return DecodeResult::kBadLength;
-  if (load_u32(p + kCrcAt) != odometry_crc(datagram)) return DecodeResult::kBadCrc;
+  if (load_le32(p + kCrcAt) != odometry_crc(datagram)) return DecodeResult::kBadCrc;
 
   OdometryMessage message;
-  message.sequence = load_u32(p + kSequenceAt);
-  message.flags = load_u32(p + kFlagsAt);
+  message.sequence = load_le32(p + kSequenceAt);
+  message.flags = load_le32(p + kFlagsAt);
   if ((message.flags & ~static_cast<std::uint32_t>(TRAVD_ODOM_KNOWN_FLAGS)) != 0) return DecodeResult::kBadFlags;
-  message.timestamp_ns = load_u64(p + kTimestampAt);
+  message.timestamp_ns = load_le64(p + kTimestampAt);
   for (int i = 0; i < 3; ++i) message.position_m[i] = load_f64(p + kPositionAt + 8 * static_cast<std::size_t>(i));
   message.orientation = Eigen::Quaterniond(load_f64(p + kOrientationAt), load_f64(p + kOrientationAt + 8),
                                            load_f64(p + kOrientationAt + 16), load_f64(p + kOrientationAt + 24));

@@ -7,12 +7,11 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cmath>
 #include <cstring>
-#include <limits>
 
 #include "core/error.hpp"
 #include "fuse/cell_summary.hpp"
+#include "fuse/map_window.hpp"
 #include "travd/travd_shm.h"
 
 namespace travd {
@@ -162,18 +161,16 @@ void ShmMapWriter::end_write() {
 void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, double centre_y_m,
                            const RobotPose& pose, std::uint64_t capture_time_ns, std::uint32_t degraded_bits) {
   const double cell_m = map.cell_m();
-  const double first_ix = std::floor(centre_x_m / cell_m) - static_cast<double>(width_cells_ / 2);
-  const double first_iy = std::floor(centre_y_m / cell_m) - static_cast<double>(height_cells_ / 2);
-  constexpr double kMinIndex = std::numeric_limits<std::int32_t>::min();
-  constexpr double kMaxIndex = std::numeric_limits<std::int32_t>::max();
-  // Written so that NaN fails every comparison and is refused.
-  if (!(first_ix >= kMinIndex && first_ix + width_cells_ - 1 <= kMaxIndex && first_iy >= kMinIndex &&
-        first_iy + height_cells_ - 1 <= kMaxIndex)) {
+  const WindowPlacement window = place_window(cell_m, Eigen::Vector2d(centre_x_m, centre_y_m), width_cells_,
+                                              height_cells_);
+  // A saturated window would not be centred on the robot: a controller must
+  // not take it for the map around the robot.
+  if (!window.exact) {
     throw InputError(name_, "publish: window centre (" + std::to_string(centre_x_m) + ", " +
                                 std::to_string(centre_y_m) + ") m is not finite or out of the map's index range");
   }
-  const auto origin_ix = static_cast<std::int32_t>(first_ix);
-  const auto origin_iy = static_cast<std::int32_t>(first_iy);
+  const std::int32_t origin_ix = window.min_ix;
+  const std::int32_t origin_iy = window.min_iy;
 
   travd_shm_header header = fixed_header(size_bytes_, width_cells_, height_cells_);
   header.degraded_bits = degraded_bits;

@@ -17,13 +17,15 @@
 //    message names the failing call, strerror(errno) and the errno value.
 //  - publish() never allocates, never blocks and makes no system call other
 //    than clock_gettime. It computes the window into a private buffer and
-//    holds the seqlock only for the copy into the segment. The window's column 0 / row 0 is the map cell
-//    floor(centre / cell_m) - size / 2, so its cells are the map's cells
-//    exactly (window origin = that index * cell_m). Cells the map has never
-//    observed (including everything outside its bounds) are published as
-//    unobserved. A non-finite centre, or one whose window would leave the
-//    int32 cell index range, throws InputError (file() = segment name) and
-//    leaves the segment's previous map in place.
+//    holds the seqlock only for the copy into the segment. The window is
+//    placed by place_window() (fuse/map_window.hpp), as the UDP output places
+//    it: column 0 / row 0 is the map cell floor(centre / cell_m) - size / 2,
+//    so its cells are the map's cells exactly (window origin = that index *
+//    cell_m). Cells the map has never observed (including everything outside
+//    its bounds) are published as unobserved. A centre place_window() cannot
+//    place exactly (non-finite, or a window that would leave the int32 cell
+//    index range) throws InputError (file() = segment name) and leaves the
+//    segment's previous map in place.
 //  - The destructor marks the map TRAVD_SHM_DEGRADED_WRITER_STOPPED (so a
 //    controller stops trusting it at once rather than after a timeout),
 //    unmaps, and unlinks the name when unlink_on_destroy is set and the name

@@ -9,8 +9,8 @@
 #include <limits>
 #include <vector>
 
+#include "core/crc32.hpp"
 #include "pose/odometry_datagram.hpp"
-#include "udp/udp_map.hpp"
 
 using travd::pose::decode_odometry;
 using travd::pose::DecodeResult;
@@ -93,7 +93,7 @@ TEST_CASE("the bytes are the C header's struct on a little-endian host", "[odome
   // CRC-32/IEEE over the datagram with the crc field zeroed.
   std::vector<std::uint8_t> zeroed = bytes;
   put_u32(zeroed, TRAVD_ODOM_CRC32_OFFSET, 0);
-  CHECK(wire.crc32 == travd::udp::crc32_ieee(zeroed));
+  CHECK(wire.crc32 == travd::crc32_ieee(zeroed));
 }
 
 TEST_CASE("every defect is rejected with its own reason", "[odometry_datagram]") {

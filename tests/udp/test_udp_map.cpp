@@ -15,9 +15,12 @@
 #include <new>
 #include <vector>
 
+#include "core/crc32.hpp"
 #include "core/error.hpp"
 #include "support/counting_allocator.hpp"
-#include "udp/udp_map.hpp"
+#include "udp/map_reassembler.hpp"
+#include "udp/map_sender.hpp"
+#include "udp/map_wire.hpp"
 
 using travd::CellState;
 using travd::FuseConfig;
@@ -118,44 +121,7 @@ struct LoopbackReceiver {
   }
 };
 
-std::span<const std::uint8_t> bytes_of(const char* text) {
-  return {reinterpret_cast<const std::uint8_t*>(text), std::strlen(text)};
-}
-
 }  // namespace
-
-TEST_CASE("CRC-32/IEEE gives the standard check value", "[udp]") {
-  CHECK(travd::udp::crc32_ieee(bytes_of("123456789")) == 0xCBF43926u);
-  CHECK(travd::udp::crc32_ieee(bytes_of("")) == 0x00000000u);
-  CHECK(travd::udp::crc32_ieee(bytes_of("a")) == 0xE8B7BE43u);
-  // In pieces = in one go.
-  std::uint32_t running = travd::udp::crc32_update(travd::udp::kCrc32Initial, bytes_of("1234"));
-  running = travd::udp::crc32_update(running, bytes_of("56789"));
-  CHECK(travd::udp::crc32_finish(running) == 0xCBF43926u);
-}
-
-TEST_CASE("the table-driven CRC equals the bit-at-a-time definition", "[udp]") {
-  // Reference: shift one bit at a time through the reflected polynomial.
-  auto bitwise = [](std::span<const std::uint8_t> bytes) {
-    std::uint32_t crc = 0xFFFFFFFFu;
-    for (const std::uint8_t byte : bytes) {
-      crc ^= byte;
-      for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return crc ^ 0xFFFFFFFFu;
-  };
-  std::vector<std::uint8_t> bytes(1000);
-  std::uint32_t state = 12345;
-  for (auto& byte : bytes) {
-    state = state * 1103515245u + 12345u;
-    byte = static_cast<std::uint8_t>(state >> 24);
-  }
-  // Every length 0..40 (all tail lengths of the 8-byte loop) and the whole buffer.
-  for (std::size_t length = 0; length <= 40; ++length) {
-    CHECK(travd::udp::crc32_ieee(std::span(bytes).first(length)) == bitwise(std::span(bytes).first(length)));
-  }
-  CHECK(travd::udp::crc32_ieee(bytes) == bitwise(bytes));
-}
 
 TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]") {
   travd::udp::DatagramHeader header;
@@ -217,6 +183,18 @@ TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]
   CHECK(back.origin_y_mm == header.origin_y_mm);
   CHECK(back.degraded_bits == header.degraded_bits);
   CHECK(back.crc32 == header.crc32);
+}
+
+TEST_CASE("the crc32 field is CRC-32/IEEE of the datagram with the field zeroed", "[udp]") {
+  const TraversabilityMap map = make_map();
+  MapDatagramEncoder encoder(30, 20, 7);
+  encoder.encode(map, {Eigen::Vector2d(0.5, -0.3), 1, 0, 1});
+  for (std::size_t k = 0; k < encoder.datagram_count(); ++k) {
+    const auto datagram = encoder.datagram(k);
+    std::vector<std::uint8_t> zeroed(datagram.begin(), datagram.end());
+    std::memset(zeroed.data() + TRAVD_UDP_CRC32_OFFSET, 0, 4);
+    CHECK(travd::udp::read_header(datagram.first<travd::udp::kHeaderBytes>()).crc32 == travd::crc32_ieee(zeroed));
+  }
 }
 
 TEST_CASE("encode then reassemble gives the exact window, in any chunk order", "[udp]") {

@@ -17,7 +17,7 @@
 #include <cstring>
 #include <string>
 
-#include "udp/udp_map.hpp"
+#include "udp/map_reassembler.hpp"
 
 namespace {
 
