@@ -18,16 +18,22 @@
 //    frame take no part in the min/max.
 //  * Eq. 11: non-traversable = steep(opened) OR step.
 //
+// Each rule is a private function of its own below, applied by label() in the
+// order above; the neighbourhoods they visit are those of label/neighbourhood.hpp.
+//
 // Contract: no I/O, no clock, no threads. label() writes into a caller-owned
 // FrameLabels whose buffers are reused (reserve once); nothing allocates while
 // the frame fits the reservation.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "grid/sparse_grid.hpp"
 #include "label/drop_edges.hpp"
+#include "label/neighbourhood.hpp"
 
 namespace travd {
 
@@ -90,11 +96,25 @@ class Labeller {
   [[nodiscard]] const LabelConfig& config() const { return config_; }
 
  private:
+  // The rules, in the order label() applies them. Each writes its reasons
+  // into out.columns (index = grid column index).
+  void apply_vehicle_height(const SparseGrid& grid, const Eigen::Vector3f& camera, FrameLabels& out);
+  void apply_step_rule(const SparseGrid& grid, FrameLabels& out) const;
+  void apply_drop_edges(const SparseGrid& grid, std::span<const DropEdge> drops, FrameLabels& out) const;
+  void apply_truncated_columns(const SparseGrid& grid, std::span<const TruncatedColumn> truncated,
+                               FrameLabels& out) const;
+  void apply_slope_opening(const SparseGrid& grid, FrameLabels& out);
+  void apply_eq11(FrameLabels& out) const;
+
+  // A column with at least one kept cell (observed in this frame).
+  [[nodiscard]] bool observed(std::size_t column) const { return !std::isnan(kept_min_z_[column]); }
+
   LabelConfig config_;
   double cell_m_;
   float cos_max_slope_;
-  std::vector<std::int8_t> neighbour_dx_, neighbour_dy_;  // columns within step_radius_m
-  std::vector<float> kept_min_z_, kept_max_z_;            // per column, over kept cells
+  std::vector<ColumnOffset> step_disc_;    // columns within step_radius_m
+  std::vector<ColumnOffset> slope_cross_;  // the opening's cross, centre excluded
+  std::vector<float> kept_min_z_, kept_max_z_;  // per column, over kept cells; NaN: none kept
   std::vector<std::uint8_t> steep_raw_, steep_eroded_;
 };
 
