@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <exception>
 
+#include "fuse/map_window.hpp"
 #include "pipeline/frame_steps.hpp"
 #include "travd/travd_shm.h"
 
@@ -68,7 +69,7 @@ void FuseStage::fill_summary(std::int64_t now_ns, std::int64_t capture_ns, std::
     // The cell states for `travctl snapshot`, at a few Hz: a pass over the
     // window costs about as much as fusing a frame.
     last_snapshot_ns_ = now_ns;
-    const udp::WindowPlacement window = udp::place_window(
+    const WindowPlacement window = place_window(
         map_.cell_m(), last_camera_position_m_.head<2>(), static_cast<std::uint16_t>(snapshot_width_cells_),
         static_cast<std::uint16_t>(snapshot_height_cells_));
     snapshot_min_ix_ = window.min_ix;
