@@ -9,6 +9,7 @@ packages=(
   libpng-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libfreenect-dev libsocketcan-dev libsystemd-dev
   qemu-system-x86 busybox-static can-utils cpio
+  python3
 )
 
 missing=()
@@ -19,8 +20,16 @@ if ((${#missing[@]} == 0)); then
   exit 0
 fi
 echo "install-deps: installing ${missing[*]}"
+# Root installs directly (a fresh Debian machine logged in as root has no
+# sudo); anyone else through sudo.
 SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO=sudo; fi
+if [[ $(id -u) -ne 0 ]]; then
+  if ! command -v sudo >/dev/null; then
+    echo "install-deps: missing packages (${missing[*]}) and no sudo: run this as root, or install sudo" >&2
+    exit 1
+  fi
+  SUDO=sudo
+fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -3,7 +3,7 @@
 # what systemd/travd.service runs), the public C headers, the unit, and
 # /etc/travd/robot.toml (kept if it exists: it is the robot's own file),
 # creates the travd system account, and enables the service.
-# Usage: sudo scripts/install.sh [BUILD_DIR]   (default build/release)
+# Usage (as root, or through sudo): scripts/install.sh [BUILD_DIR]   (default build/release)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}

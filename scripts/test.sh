@@ -26,7 +26,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 echo "== build (ThreadSanitizer: the tests of code that runs threads)"
 cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAVD_SANITIZE=thread -DTRAVD_WERROR=ON \
   -DTRAVD_BUILD_BENCH=OFF >/dev/null
-cmake --build build/tsan -j"$jobs" --target test_kinect_source test_imu test_shm test_udp test_status test_pipeline \
+cmake --build build/tsan -j"$jobs" --target test_kinect_source test_acquire test_shm test_udp test_status test_pipeline \
   test_core test_rt test_pose test_daemon_pipeline
 echo "== tests under ThreadSanitizer"
 TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan --output-on-failure -j"$jobs" -L "unit|kinect"

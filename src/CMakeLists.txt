@@ -2,11 +2,10 @@
 #   core <- normals, grid <- label <- fuse <- pipeline
 #   core <- io(png) ; fuse <- io(map files), shm, udp ; io <- acquire ; core <- kinect
 #   core <- service (systemd notify), status (diagnostics socket)
-#   all <- config <- app
+#   core <- rt (thread placement, histograms, doorbell, event log) ; udp, core <- pose
+#   pipeline, pose <- config <- daemon <- app
 add_subdirectory(core)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rt/CMakeLists.txt)
-  add_subdirectory(rt)
-endif()
+add_subdirectory(rt)
 add_subdirectory(service)
 add_subdirectory(status)
 add_subdirectory(normals)
@@ -18,11 +17,8 @@ add_subdirectory(udp)
 add_subdirectory(io)
 add_subdirectory(acquire)
 add_subdirectory(kinect)
-add_subdirectory(config)
 add_subdirectory(pipeline)
-foreach(optional pose daemon)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional}/CMakeLists.txt)
-    add_subdirectory(${optional})
-  endif()
-endforeach()
+add_subdirectory(pose)
+add_subdirectory(config)
+add_subdirectory(daemon)
 add_subdirectory(app)

@@ -3,9 +3,7 @@ add_subdirectory(canimu)
 add_subdirectory(travd-shm-read)
 add_subdirectory(travd-udp-recv)
 add_subdirectory(travctl)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/travd-odom-send/CMakeLists.txt)
-  add_subdirectory(travd-odom-send)
-endif()
+add_subdirectory(travd-odom-send)
 
 # `cmake --install BUILD` (scripts/install.sh): the daemon and the tools the
 # robot's operators use, plus the public C headers controllers compile against.

@@ -126,18 +126,24 @@ TEST_CASE("one writer, concurrent readers: snapshots are monotonic and bounded, 
   auto histogram = std::make_unique<LatencyHistogram>();
   constexpr std::uint64_t kRecords = 200000;
   std::atomic<bool> writer_done{false};
+  std::atomic<int> snapshots{0};
   std::thread writer([&] {
-    for (std::uint64_t i = 0; i < kRecords; ++i) histogram->record_ns(1000 + (i % 5000) * 1000);  // 1 us .. 5 ms
+    // Writes overlap reads whatever the scheduler does: the writer starts
+    // after the first snapshot and takes turns with the reader every 1000
+    // records until the reader has taken a few.
+    for (std::uint64_t i = 0; i < kRecords; ++i) {
+      while (i % 1000 == 0 && snapshots.load() < static_cast<int>(i / 1000 / 20) + 1) std::this_thread::yield();
+      histogram->record_ns(1000 + (i % 5000) * 1000);  // 1 us .. 5 ms
+    }
     writer_done.store(true, std::memory_order_release);
   });
   std::uint64_t previous_count = 0;
-  int snapshots = 0;
   bool monotonic = true;
   bool bounded = true;
   LatencySnapshot s;
   while (!writer_done.load(std::memory_order_acquire)) {
     histogram->snapshot(s);
-    ++snapshots;
+    snapshots.fetch_add(1);
     monotonic = monotonic && s.count >= previous_count;
     previous_count = s.count;
     if (s.count > 0) {
@@ -148,7 +154,7 @@ TEST_CASE("one writer, concurrent readers: snapshots are monotonic and bounded, 
   writer.join();
   CHECK(monotonic);
   CHECK(bounded);
-  CHECK(snapshots > 0);
+  CHECK(snapshots.load() >= 10);
   histogram->snapshot(s);
   CHECK(s.count == kRecords);
   CHECK(s.min_ms() == 0.001);

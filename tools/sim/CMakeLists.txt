@@ -8,13 +8,3 @@ target_compile_features(travd_sim PUBLIC cxx_std_20)
 
 add_executable(travd-sim main.cpp)
 target_link_libraries(travd-sim PRIVATE travd_sim CLI11::CLI11 travd_warnings)
-
-# The simulator's tests live in tests/sim (tests/CMakeLists.txt only picks up
-# stage directories).
-if(TRAVD_BUILD_TESTS)
-  set(_sim_tests ${PROJECT_SOURCE_DIR}/tests/sim)
-  travd_test(sim
-    SOURCES ${_sim_tests}/test_raycast.cpp ${_sim_tests}/test_kinect_model.cpp ${_sim_tests}/test_trajectory.cpp
-            ${_sim_tests}/test_renderer.cpp ${_sim_tests}/test_tum_writer.cpp ${_sim_tests}/test_ground_truth.cpp
-    DEPS travd_sim)
-endif()

@@ -1,0 +1,6 @@
+# The simulator (tools/sim): ray caster, Kinect model, trajectories, renderer,
+# TUM writer and ground truth.
+travd_test(sim
+  SOURCES test_raycast.cpp test_kinect_model.cpp test_trajectory.cpp test_renderer.cpp test_tum_writer.cpp
+          test_ground_truth.cpp
+  DEPS travd_sim)
