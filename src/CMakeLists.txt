@@ -2,6 +2,7 @@
 #   core <- normals, grid <- label <- fuse <- pipeline
 #   core <- io(png) ; fuse <- io(map files), shm, udp ; io <- acquire ; core <- kinect
 #   core <- service (systemd notify), status (diagnostics socket)
+#   core <- odometry (depth ICP), eval (trajectory scores)
 #   all <- config <- app
 add_subdirectory(core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rt/CMakeLists.txt)
@@ -20,6 +21,8 @@ add_subdirectory(acquire)
 add_subdirectory(kinect)
 add_subdirectory(config)
 add_subdirectory(pipeline)
+add_subdirectory(odometry)
+add_subdirectory(eval)
 foreach(optional pose daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional}/CMakeLists.txt)
     add_subdirectory(${optional})

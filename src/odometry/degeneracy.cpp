@@ -1,0 +1,45 @@
+#include "odometry/degeneracy.hpp"
+
+#include <Eigen/Eigenvalues>
+
+namespace travd {
+
+ConstrainedStep solve_constrained(const Matrix6d& information, const Vector6d& gradient,
+                                  double per_inlier_information, double rotation_scale_m, double min_eigenvalue) {
+  ConstrainedStep out;
+  if (!information.allFinite() || !gradient.allFinite() || !(per_inlier_information > 0.0) ||
+      !(rotation_scale_m > 0.0)) {
+    return out;
+  }
+  // x = D x' with x' = (L w, t): scaled H' = D H D, b' = D b.
+  Vector6d d;
+  d << 1.0 / rotation_scale_m, 1.0 / rotation_scale_m, 1.0 / rotation_scale_m, 1.0, 1.0, 1.0;
+  const Matrix6d scaled = d.asDiagonal() * information * d.asDiagonal() / per_inlier_information;
+  const Vector6d scaled_gradient = d.cwiseProduct(gradient) / per_inlier_information;
+
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eigen(scaled);
+  if (eigen.info() != Eigen::Success) return out;
+  out.eigenvalues = eigen.eigenvalues();
+  out.eigenvectors = eigen.eigenvectors();
+
+  Vector6d scaled_step = Vector6d::Zero();
+  Matrix6d weak_projector = Matrix6d::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const auto v = out.eigenvectors.col(k);
+    if (out.eigenvalues(k) >= min_eigenvalue && out.eigenvalues(k) > 0.0) {
+      scaled_step -= v * (v.dot(scaled_gradient) / out.eigenvalues(k));
+    } else {
+      ++out.weak_count;
+      weak_projector += v * v.transpose();
+    }
+  }
+  for (int axis = 0; axis < 6; ++axis) {
+    if (weak_projector(axis, axis) > 0.5) out.weak_mask = static_cast<std::uint8_t>(out.weak_mask | (1u << axis));
+  }
+  out.step = d.cwiseProduct(scaled_step);
+  out.ok = out.step.allFinite();
+  if (!out.ok) out.step.setZero();
+  return out;
+}
+
+}  // namespace travd

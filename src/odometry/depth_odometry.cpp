@@ -1,0 +1,188 @@
+#include "odometry/depth_odometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace travd {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+double rotation_angle_rad(const Eigen::Matrix3d& r) {
+  // Clamped so rounding just above 1 cannot give NaN.
+  return std::acos(std::clamp((r.trace() - 1.0) * 0.5, -1.0, 1.0));
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+// T <- exp(step) T for the left twist (rx ry rz tx ty tz): the rotation by
+// the exact angle-axis, the translation added (first order, consistent with
+// the Jacobian q -> q + w x q + t; Gauss-Newton iterates the rest away).
+void apply_left_twist(const Vector6d& step, Eigen::Isometry3d& t) {
+  const Eigen::Vector3d w = step.head<3>();
+  const double angle = w.norm();
+  const Eigen::Matrix3d r =
+      angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  t.linear() = r * t.linear();
+  t.translation() = r * t.translation() + step.tail<3>();
+}
+
+Eigen::Isometry3d guess_motion(const OdometryInput& input, const Eigen::Isometry3d& velocity) {
+  if (input.prior_motion) return *input.prior_motion;
+  Eigen::Isometry3d motion = velocity;
+  if (input.prior_rotation) motion.linear() = *input.prior_rotation;
+  return motion;
+}
+
+}  // namespace
+
+DepthOdometry::DepthOdometry(const OdometryConfig& config, const Intrinsics& intrinsics,
+                             const CameraToMap& start_camera_to_map)
+    : config_((validate(config), config)),
+      limits_(AssociationLimits::from(config)),
+      model_(intrinsics, config.model_stride_px) {
+  reset(start_camera_to_map);
+}
+
+void DepthOdometry::reset(const CameraToMap& start_camera_to_map) {
+  start_ = start_camera_to_map;
+  initialised_ = false;
+  model_.clear();
+  velocity_.setIdentity();
+}
+
+void DepthOdometry::take_keyframe(const NormalImage& frame, const CameraToMap& camera_to_map) {
+  model_.assign(frame);
+  keyframe_to_map_ = camera_to_map;
+}
+
+void DepthOdometry::add_gravity_prior(const Eigen::Vector3d& gravity_cam,
+                                      const Eigen::Isometry3d& keyframe_from_current, Matrix6d& information,
+                                      Vector6d& gradient) const {
+  if (!(config_.gravity_sigma_deg > 0.0) || !gravity_cam.allFinite() || !(gravity_cam.norm() > 0.0)) return;
+  // "Down" as the map sees it, in the keyframe frame, against the measured
+  // down carried into the keyframe frame by the estimate: r = g' - d, and
+  // under the left twist g' -> g' + w x g', so dr/dw = -[g']x.
+  const Eigen::Vector3d down_in_keyframe = keyframe_to_map_.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -1.0);
+  const Eigen::Vector3d g = keyframe_from_current.linear() * gravity_cam.normalized();
+  const Eigen::Matrix3d jacobian = -skew(g);
+  const double sigma_rad = config_.gravity_sigma_deg * kDegToRad;
+  const double weight = 1.0 / (sigma_rad * sigma_rad);
+  information.topLeftCorner<3, 3>() += weight * jacobian.transpose() * jacobian;
+  gradient.head<3>() += weight * jacobian.transpose() * (g - down_in_keyframe);
+}
+
+int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
+                         Eigen::Isometry3d& keyframe_from_current) {
+  const double inv_sigma_sq = 1.0 / (config_.point_sigma_m * config_.point_sigma_m);
+  const double converged_rad = config_.converged_rotation_deg * kDegToRad;
+  int steps = 0;
+  for (int level = config_.pyramid_levels - 1; level >= 0; --level) {
+    const int stride = config_.finest_stride_px << level;
+    for (int it = 0; it < config_.max_iterations_per_level; ++it) {
+      accumulate_point_to_plane(frame, model_, keyframe_from_current, stride, limits_, sums_);
+      if (sums_.inliers < 6) break;  // nothing to solve at this level; try finer
+      Matrix6d information = sums_.jtwj * inv_sigma_sq;
+      Vector6d gradient = sums_.jtwr * inv_sigma_sq;
+      if (input.gravity_cam) add_gravity_prior(*input.gravity_cam, keyframe_from_current, information, gradient);
+      rotation_scale_m_ = std::max(std::sqrt(sums_.range_sq_sum / sums_.inliers), 0.1);
+      analysis_ = solve_constrained(information, gradient, sums_.weight_sum * inv_sigma_sq, rotation_scale_m_,
+                                    config_.min_information_eigenvalue);
+      information_ = information;
+      if (!analysis_.ok) return -1;
+      apply_left_twist(analysis_.step, keyframe_from_current);
+      ++steps;
+      if (analysis_.step.tail<3>().norm() < config_.converged_translation_m &&
+          analysis_.step.head<3>().norm() < converged_rad) {
+        break;
+      }
+    }
+  }
+  return steps;
+}
+
+OdometryReason DepthOdometry::loss_reason(const OdometryResult& r, const Eigen::Isometry3d& motion,
+                                          double timestamp_s) const {
+  if (sums_.valid_samples < config_.min_inliers) return OdometryReason::kTooFewPoints;
+  if (r.inliers < config_.min_inliers || r.inlier_share < config_.min_inlier_share) {
+    return OdometryReason::kTooFewInliers;
+  }
+  if (r.rms_residual_m > config_.max_rms_residual_m) return OdometryReason::kResidualTooHigh;
+  const double dt = std::max(timestamp_s - last_timestamp_s_, config_.min_frame_interval_s);
+  if (motion.translation().norm() > config_.max_speed_mps * dt ||
+      rotation_angle_rad(motion.linear()) > config_.max_rotation_rate_deg_s * kDegToRad * dt) {
+    return OdometryReason::kImplausibleJump;
+  }
+  return OdometryReason::kNone;
+}
+
+bool DepthOdometry::wants_keyframe(const Eigen::Isometry3d& keyframe_from_current, double inlier_share) const {
+  return keyframe_from_current.translation().norm() > config_.keyframe_translation_m ||
+         rotation_angle_rad(keyframe_from_current.linear()) > config_.keyframe_rotation_deg * kDegToRad ||
+         inlier_share < config_.keyframe_min_inlier_share;
+}
+
+OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInput& input) {
+  if (frame.width_px != model_.image_width() || frame.height_px != model_.image_height() ||
+      frame.points_m.size() != frame.normals.size()) {
+    throw std::invalid_argument("DepthOdometry::track: frame size differs from the intrinsics");
+  }
+  OdometryResult result;
+  if (!initialised_) {
+    take_keyframe(frame, start_);
+    last_pose_ = start_;
+    last_timestamp_s_ = input.timestamp_s;
+    initialised_ = true;
+    result.camera_to_map = start_;
+    result.new_keyframe = true;
+    return result;  // kInitialising, kFirstFrame
+  }
+  const Eigen::Isometry3d motion_guess = guess_motion(input, velocity_);
+  const CameraToMap predicted = last_pose_ * motion_guess;
+  Eigen::Isometry3d keyframe_from_current = keyframe_to_map_.inverse() * predicted;
+
+  const int steps = align(frame, input, keyframe_from_current);
+  result.iterations = std::max(steps, 0);
+  result.inliers = sums_.inliers;
+  result.inlier_share = sums_.valid_samples > 0 ? static_cast<double>(sums_.inliers) / sums_.valid_samples : 0.0;
+  result.rms_residual_m = sums_.inliers > 0 ? std::sqrt(sums_.residual_sq_sum / sums_.inliers) : 0.0;
+  result.information = information_;
+  result.eigenvalues = analysis_.eigenvalues;
+  result.eigenvectors = analysis_.eigenvectors;
+  result.weak_count = analysis_.weak_count;
+  result.weak_mask = analysis_.weak_mask;
+  result.rotation_scale_m = rotation_scale_m_;
+
+  const CameraToMap pose = keyframe_to_map_ * keyframe_from_current;
+  const Eigen::Isometry3d motion = last_pose_.inverse() * pose;
+  result.reason = steps < 0 ? OdometryReason::kSolverFailed : loss_reason(result, motion, input.timestamp_s);
+  last_timestamp_s_ = input.timestamp_s;
+  if (result.reason != OdometryReason::kNone) {
+    result.status = OdometryStatus::kLost;
+    result.camera_to_map = predicted;
+    result.new_keyframe = true;
+    take_keyframe(frame, predicted);
+    last_pose_ = predicted;
+    velocity_ = motion_guess;
+    return result;
+  }
+  const bool degenerate = analysis_.weak_count > 0;
+  result.status = degenerate ? OdometryStatus::kDegenerate : OdometryStatus::kGood;
+  result.reason = degenerate ? OdometryReason::kWeakDirections : OdometryReason::kNone;
+  result.camera_to_map = pose;
+  velocity_ = motion;
+  last_pose_ = pose;
+  if (wants_keyframe(keyframe_from_current, result.inlier_share)) {
+    take_keyframe(frame, pose);
+    result.new_keyframe = true;
+  }
+  return result;
+}
+
+}  // namespace travd

@@ -1,0 +1,59 @@
+// The model each frame is registered against: a keyframe's camera-frame
+// points and normals on a subsampled pixel grid, with projective lookup.
+//
+// Purpose: projective data association (no k-d tree): a point expressed in
+// the keyframe's camera frame is projected with the pinhole intrinsics and
+// paired with whatever the keyframe saw at that pixel. Rounding to the model's
+// grid costs at most model_stride_px / 2 pixels of association error, which
+// the point-to-plane residual tolerates (it slides along the plane).
+//
+// Contract: buffers are sized in the constructor for the intrinsics; assign()
+// copies a NormalImage of exactly that resolution (else std::invalid_argument)
+// and never allocates. A model pixel is usable when both its point and its
+// normal are finite (NaN marks "none", as in NormalImage).
+#pragma once
+
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace travd {
+
+class KeyframeModel {
+ public:
+  KeyframeModel(const Intrinsics& intrinsics, int model_stride_px);
+
+  // Keeps every model_stride_px-th pixel of frame, in u and v.
+  void assign(const NormalImage& frame);
+  // Forgets the model (lookups fail until the next assign()).
+  void clear() { valid_ = false; }
+  [[nodiscard]] bool valid() const { return valid_; }
+
+  // Index of the model pixel that point q (keyframe camera frame) projects
+  // onto, or -1 when it falls behind the camera or outside the image.
+  [[nodiscard]] int lookup(const Eigen::Vector3f& q) const {
+    if (!(q.z() > 0.0f)) return -1;
+    const float inv_z = 1.0f / q.z();
+    const float u = fx_ * q.x() * inv_z + cx_ + 0.5f;  // + 0.5: round by truncation
+    const float v = fy_ * q.y() * inv_z + cy_ + 0.5f;
+    if (!(u >= 0.0f && v >= 0.0f && u < static_cast<float>(width_) && v < static_cast<float>(height_))) return -1;
+    return static_cast<int>(v) * width_ + static_cast<int>(u);
+  }
+  [[nodiscard]] const Eigen::Vector3f& point(int index) const { return points_[static_cast<std::size_t>(index)]; }
+  [[nodiscard]] const Eigen::Vector3f& normal(int index) const { return normals_[static_cast<std::size_t>(index)]; }
+  [[nodiscard]] int width() const { return width_; }  // model grid
+  [[nodiscard]] int image_width() const { return intrinsics_.width_px; }
+  [[nodiscard]] int image_height() const { return intrinsics_.height_px; }
+  [[nodiscard]] int height() const { return height_; }
+
+ private:
+  Intrinsics intrinsics_;
+  int stride_;
+  int width_, height_;  // model grid
+  float fx_, fy_, cx_, cy_;  // intrinsics divided by the stride
+  std::vector<Eigen::Vector3f> points_;
+  std::vector<Eigen::Vector3f> normals_;
+  bool valid_ = false;
+};
+
+}  // namespace travd

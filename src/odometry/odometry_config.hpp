@@ -1,0 +1,87 @@
+// Configuration of the depth odometry (issue 8): point-to-plane ICP of each
+// frame against a keyframe, with priors, degeneracy and tracking-loss rules.
+//
+// Contract: plain values with SI units in their names and documented
+// defaults; validate() throws std::invalid_argument naming the first field
+// out of range ("odometry: max_correspondence_m must be > 0"). DepthOdometry
+// validates its config in its constructor. Choices are enums, never strings.
+#pragma once
+
+#include <cstdint>
+
+namespace travd {
+
+// Robust weight of a point-to-plane residual r with scale s = robust_scale_m.
+enum class RobustLoss : std::uint8_t {
+  kHuber,  // w = 1 for |r| <= s, else s / |r|: keeps every pair, bounds its pull
+  kTukey,  // w = (1 - (r/s)^2)^2 for |r| < s, else 0: ignores gross outliers
+};
+
+struct OdometryConfig {
+  // --- data association and solver -------------------------------------
+  // Pixel strides of the coarse-to-fine levels: the coarsest samples every
+  // finest_stride_px * 2^(pyramid_levels - 1)-th pixel in u and v, the finest
+  // every finest_stride_px-th. 4 at 640x480 samples 19200 pixels, ~1 ms.
+  int finest_stride_px = 4;
+  int pyramid_levels = 3;  // 1..5
+  int max_iterations_per_level = 6;
+  // Keyframe model resolution: every model_stride_px-th pixel of the keyframe
+  // is kept (2: 320x240 at 640x480), so taking a keyframe copies 1.8 MB, not
+  // 7.4 MB; projected pixels are rounded to the model's grid.
+  int model_stride_px = 2;
+  // A pair is used only when the transformed point lies within this distance
+  // of the keyframe point it projects onto and their normals agree to this angle.
+  double max_correspondence_m = 0.05;
+  double max_normal_angle_deg = 30.0;
+  RobustLoss robust_loss = RobustLoss::kHuber;
+  double robust_scale_m = 0.01;
+  // Standard deviation of one point-to-plane residual: scales JtWJ into an
+  // information matrix (1/m^2, 1/rad^2) so the gravity prior can be weighed
+  // against it. Pixels are counted as independent, which overstates the ICP's
+  // information; lower gravity_sigma_deg to trust the IMU more.
+  double point_sigma_m = 0.005;
+  // A level stops when an update is below both of these.
+  double converged_translation_m = 1e-5;
+  double converged_rotation_deg = 1e-3;
+
+  // --- priors -----------------------------------------------------------
+  // Gravity (when the input carries it): sigma of the camera's tilt prior
+  // relative to the gravity-aligned map frame. <= 0 disables the prior.
+  double gravity_sigma_deg = 1.0;
+
+  // --- degeneracy -------------------------------------------------------
+  // The information matrix is analysed per inlier, with rotations scaled by
+  // the RMS distance of the inliers from the camera (a rotation of 1 rad then
+  // moves points about as far as a translation of that distance), so its
+  // eigenvalues lie in [0, 1]: roughly the share of inliers whose normals
+  // constrain the direction. Directions below this are weak: their motion is
+  // taken from the prior (or constant velocity) and the frame is degenerate.
+  // Measured on simulated Kinect frames: a floor-only view's three weak
+  // directions reach 2e-4 from noise alone; floor + a few boxes, >= 1.5e-3.
+  double min_information_eigenvalue = 0.001;
+
+  // --- keyframe policy --------------------------------------------------
+  // The current frame becomes the keyframe (after it is tracked) when its
+  // motion from the keyframe exceeds either threshold or its inlier share
+  // drops below keyframe_min_inlier_share. Between keyframes every frame is
+  // registered against the same model, so a standing camera cannot drift.
+  double keyframe_translation_m = 0.15;
+  double keyframe_rotation_deg = 10.0;
+  double keyframe_min_inlier_share = 0.5;
+
+  // --- tracking loss ----------------------------------------------------
+  // Share of the valid sampled pixels (finest level) that found a pair.
+  double min_inlier_share = 0.15;
+  int min_inliers = 300;
+  double max_rms_residual_m = 0.02;
+  // Motion between consecutive frames beyond these rates (timestamps give the
+  // interval, at least min_frame_interval_s) is an implausible jump.
+  double max_speed_mps = 3.0;
+  double max_rotation_rate_deg_s = 360.0;
+  double min_frame_interval_s = 1.0 / 60.0;
+};
+
+// Throws std::invalid_argument naming the first field out of its range.
+void validate(const OdometryConfig& config);
+
+}  // namespace travd
