@@ -1,4 +1,4 @@
-add_executable(travd main.cpp run_command.cpp replay_command.cpp label_command.cpp score_command.cpp)
-target_link_libraries(travd PRIVATE travd_daemon travd_service travd_pipeline travd_acquire travd_io travd_config CLI11::CLI11 travd_warnings)
+add_executable(travd main.cpp run_command.cpp replay_command.cpp label_command.cpp score_command.cpp odometry_command.cpp)
+target_link_libraries(travd PRIVATE travd_daemon travd_service travd_pipeline travd_odometry travd_eval travd_acquire travd_io travd_config CLI11::CLI11 travd_warnings)
 include(GNUInstallDirs)
 install(TARGETS travd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

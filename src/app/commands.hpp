@@ -37,6 +37,18 @@ struct ScoreOptions {
 };
 int run_score(const ScoreOptions& options);
 
+struct OdometryOptions {
+  std::string sequence_dir;
+  std::string out_path;     // TUM trajectory written here
+  std::string config_path;  // empty: built-in defaults (normals, replay.max_time_difference_s)
+  std::string intrinsics;   // "fx,fy,cx,cy" or empty: the sequence's
+  std::optional<double> depth_units_per_m;
+  std::string prior_path;   // TUM camera trajectory used as the motion prior, or empty
+  std::string score_path;   // score this trajectory against the ground truth instead of running
+  std::size_t max_frames = 0;  // 0: all
+};
+int run_odometry(const OdometryOptions& options);
+
 struct RunOptions {
   std::string config_path;
 };

@@ -50,6 +50,19 @@ int main(int argc, char** argv) {
   score_cmd->add_option("--max-false-traversable-pct", score.max_false_traversable_pct,
                         "Fail (exit 1) above this % false-traversable");
 
+  travd::app::OdometryOptions odometry;
+  auto* odometry_cmd = cli.add_subcommand("odometry", "Depth odometry over a TUM-layout sequence -> TUM trajectory");
+  odometry_cmd->add_option("sequence", odometry.sequence_dir, "Sequence directory (depth.txt, depth/*.png, ...)")
+      ->required();
+  odometry_cmd->add_option("--out", odometry.out_path, "Output trajectory (TUM: timestamp tx ty tz qx qy qz qw)");
+  odometry_cmd->add_option("--config", odometry.config_path, "TOML config (default: built-in defaults)");
+  odometry_cmd->add_option("--intrinsics", odometry.intrinsics, "fx,fy,cx,cy in pixels (default: the sequence's)");
+  odometry_cmd->add_option("--depth-scale", odometry.depth_units_per_m, "PNG units per metre (default: the sequence's)");
+  odometry_cmd->add_option("--odometry", odometry.prior_path, "TUM camera trajectory to use as the motion prior");
+  odometry_cmd->add_option("--max-frames", odometry.max_frames, "Stop after this many frames (0: all)");
+  odometry_cmd->add_option("--score", odometry.score_path,
+                           "Only score this TUM trajectory against the sequence's groundtruth.txt (ATE, RPE)");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -66,6 +79,7 @@ int main(int argc, char** argv) {
     }
     if (*replay_cmd) return travd::app::run_replay(replay);
     if (*label_cmd) return travd::app::run_label(label);
+    if (*odometry_cmd) return travd::app::run_odometry(odometry);
     if (*score_cmd) return travd::app::run_score(score);
   } catch (const travd::InputError& e) {
     std::fprintf(stderr, "travd: %s\n", e.what());

@@ -33,6 +33,15 @@ void apply_left_twist(const Vector6d& step, Eigen::Isometry3d& t) {
   t.translation() = r * t.translation() + step.tail<3>();
 }
 
+// Products of rotations drift from orthonormality by rounding, and chaining
+// pose = last * (last^-1 * pose) (Isometry's inverse is the transpose) doubles
+// that drift every frame; projecting back onto SO(3) keeps it at rounding.
+Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& t) {
+  Eigen::Isometry3d out = t;
+  out.linear() = Eigen::Quaterniond(t.linear()).normalized().toRotationMatrix();
+  return out;
+}
+
 Eigen::Isometry3d guess_motion(const OdometryInput& input, const Eigen::Isometry3d& velocity) {
   if (input.prior_motion) return *input.prior_motion;
   Eigen::Isometry3d motion = velocity;
@@ -144,7 +153,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     return result;  // kInitialising, kFirstFrame
   }
   const Eigen::Isometry3d motion_guess = guess_motion(input, velocity_);
-  const CameraToMap predicted = last_pose_ * motion_guess;
+  const CameraToMap predicted = orthonormalised(last_pose_ * motion_guess);
   Eigen::Isometry3d keyframe_from_current = keyframe_to_map_.inverse() * predicted;
 
   const int steps = align(frame, input, keyframe_from_current);
@@ -159,8 +168,8 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
   result.weak_mask = analysis_.weak_mask;
   result.rotation_scale_m = rotation_scale_m_;
 
-  const CameraToMap pose = keyframe_to_map_ * keyframe_from_current;
-  const Eigen::Isometry3d motion = last_pose_.inverse() * pose;
+  const CameraToMap pose = orthonormalised(keyframe_to_map_ * keyframe_from_current);
+  const Eigen::Isometry3d motion = orthonormalised(last_pose_.inverse() * pose);
   result.reason = steps < 0 ? OdometryReason::kSolverFailed : loss_reason(result, motion, input.timestamp_s);
   last_timestamp_s_ = input.timestamp_s;
   if (result.reason != OdometryReason::kNone) {
@@ -169,7 +178,9 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     result.new_keyframe = true;
     take_keyframe(frame, predicted);
     last_pose_ = predicted;
-    velocity_ = motion_guess;
+    // The velocity that led here is suspect: restart from rest (or the prior),
+    // else one bad estimate would carry every later guess out of reach.
+    velocity_ = input.prior_motion ? *input.prior_motion : Eigen::Isometry3d::Identity();
     return result;
   }
   const bool degenerate = analysis_.weak_count > 0;
