@@ -22,6 +22,10 @@ add_subdirectory(kinect)
 add_subdirectory(config)
 add_subdirectory(pipeline)
 add_subdirectory(odometry)
+# Real Kinect data for the odometry's test and benchmark (TUM freiburg1_xyz,
+# beside the clone in ../shared; never copied in). Both skip when it is absent.
+set(TRAVD_FR1_XYZ_DIR "${PROJECT_SOURCE_DIR}/../shared/data/tum_fr1_xyz" CACHE PATH
+    "TUM freiburg1_xyz sequence for the odometry test and benchmark (skipped when absent)")
 add_subdirectory(eval)
 foreach(optional pose daemon)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional}/CMakeLists.txt)

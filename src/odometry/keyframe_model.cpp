@@ -22,8 +22,7 @@ KeyframeModel::KeyframeModel(const Intrinsics& intrinsics, int model_stride_px)
   cy_ = static_cast<float>(intrinsics.cy_px / s);
   const auto n = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
   const Eigen::Vector3f nan = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-  points_.assign(n, nan);
-  normals_.assign(n, nan);
+  pixels_.assign(n, Pixel{nan, nan});
 }
 
 void KeyframeModel::assign(const NormalImage& frame) {
@@ -35,10 +34,11 @@ void KeyframeModel::assign(const NormalImage& frame) {
     const std::size_t row = static_cast<std::size_t>(j * stride_) * static_cast<std::size_t>(frame.width_px);
     for (int i = 0; i < width_; ++i, ++out) {
       const std::size_t in = row + static_cast<std::size_t>(i * stride_);
-      points_[out] = frame.points_m[in];
-      normals_[out] = frame.normals[in];
+      Pixel& pixel = pixels_[out];
+      pixel.point = frame.points_m[in];
+      pixel.normal = frame.normals[in];
       // One NaN test at lookup time: a point without a normal is unusable here.
-      if (!normals_[out].allFinite()) points_[out] = normals_[out];
+      if (!pixel.normal.allFinite()) pixel.point = pixel.normal;
     }
   }
   valid_ = true;

@@ -39,8 +39,8 @@ class KeyframeModel {
     if (!(u >= 0.0f && v >= 0.0f && u < static_cast<float>(width_) && v < static_cast<float>(height_))) return -1;
     return static_cast<int>(v) * width_ + static_cast<int>(u);
   }
-  [[nodiscard]] const Eigen::Vector3f& point(int index) const { return points_[static_cast<std::size_t>(index)]; }
-  [[nodiscard]] const Eigen::Vector3f& normal(int index) const { return normals_[static_cast<std::size_t>(index)]; }
+  [[nodiscard]] const Eigen::Vector3f& point(int index) const { return pixels_[static_cast<std::size_t>(index)].point; }
+  [[nodiscard]] const Eigen::Vector3f& normal(int index) const { return pixels_[static_cast<std::size_t>(index)].normal; }
   [[nodiscard]] int width() const { return width_; }  // model grid
   [[nodiscard]] int image_width() const { return intrinsics_.width_px; }
   [[nodiscard]] int image_height() const { return intrinsics_.height_px; }
@@ -51,8 +51,13 @@ class KeyframeModel {
   int stride_;
   int width_, height_;  // model grid
   float fx_, fy_, cx_, cy_;  // intrinsics divided by the stride
-  std::vector<Eigen::Vector3f> points_;
-  std::vector<Eigen::Vector3f> normals_;
+  // Point and normal side by side: a lookup is a random access, and one
+  // 24-byte record mostly costs one cache line where two arrays cost two.
+  struct Pixel {
+    Eigen::Vector3f point;
+    Eigen::Vector3f normal;
+  };
+  std::vector<Pixel> pixels_;
   bool valid_ = false;
 };
 

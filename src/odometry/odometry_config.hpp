@@ -41,8 +41,8 @@ struct OdometryConfig {
   // information; lower gravity_sigma_deg to trust the IMU more.
   double point_sigma_m = 0.005;
   // A level stops when an update is below both of these.
-  double converged_translation_m = 1e-5;
-  double converged_rotation_deg = 1e-3;
+  double converged_translation_m = 5e-5;
+  double converged_rotation_deg = 0.005;
 
   // --- priors -----------------------------------------------------------
   // Gravity (when the input carries it): sigma of the camera's tilt prior

@@ -8,9 +8,10 @@
 // so the Jacobian row is J = [(q x n)^T, n^T]. The robust weight w(r) follows
 // RobustLoss; H = sum w J J^T, b = sum w J r (not yet divided by sigma^2).
 //
-// Numerics: the per-pixel transform and tests run in float (the points are
-// float and millimetre-accurate), the sums in double, since tens of thousands
-// of rank-one updates would lose digits in float.
+// Numerics: the per-pixel transform, tests and rank-one updates run in float
+// (the points are float and millimetre-accurate); each image row's partial
+// sums are flushed into double, since tens of thousands of updates summed in
+// float would lose digits.
 //
 // Contract: pure; no allocation; the result is overwritten.
 #pragma once
@@ -35,7 +36,7 @@ struct AssociationLimits {
   float max_distance_sq_m2 = 0.0025f;
   float min_normal_cos = 0.866f;
   RobustLoss loss = RobustLoss::kHuber;
-  double robust_scale_m = 0.01;
+  float robust_scale_m = 0.01f;
 
   static AssociationLimits from(const OdometryConfig& config);
 };

@@ -1,0 +1,72 @@
+// Depth odometry cost per frame on real Kinect v1 frames (TUM fr1_xyz, see
+// README "Benchmarks"): the normals are computed beforehand, as the normals
+// stage does, so only DepthOdometry::track() is timed. The frames are tracked
+// in recorded order (a fresh odometry every pass), so keyframe changes and
+// convergence are those of the real sequence. Skips when the data is absent.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "acquire/tum_sequence.hpp"
+#include "normals/normals.hpp"
+#include "odometry/depth_odometry.hpp"
+
+namespace {
+
+constexpr std::size_t kFrames = 120;  // 4 s of the recording, ~140 MB of normal images
+
+struct Recording {
+  travd::Intrinsics intrinsics;
+  std::vector<travd::NormalImage> frames;
+  std::vector<double> timestamps_s;
+};
+
+const Recording* recording() {
+  static const Recording* loaded = []() -> const Recording* {
+    if (!std::filesystem::exists(std::string(TRAVD_FR1_XYZ_DIR) + "/depth.txt")) return nullptr;
+    static Recording r;
+    const travd::TumSequence sequence = travd::TumSequence::open(TRAVD_FR1_XYZ_DIR);
+    r.intrinsics = sequence.intrinsics();
+    travd::NormalEstimator normals(travd::NormalsConfig{}, r.intrinsics);
+    travd::DepthImage depth;
+    travd::Gray16Image raw;
+    for (std::size_t i = 0; i < std::min(kFrames, sequence.size()); ++i) {
+      sequence.load_depth(i, depth, raw);
+      r.frames.emplace_back();
+      normals.compute(depth, r.frames.back());
+      r.timestamps_s.push_back(sequence.frame(i).timestamp_s);
+    }
+    return &r;
+  }();
+  return loaded;
+}
+
+void BM_OdometryTrackFr1Xyz(benchmark::State& state) {
+  const Recording* r = recording();
+  if (r == nullptr) {
+    state.SkipWithError("TUM fr1_xyz not found at " TRAVD_FR1_XYZ_DIR " (set -DTRAVD_FR1_XYZ_DIR=...)");
+    return;
+  }
+  travd::DepthOdometry odometry(travd::OdometryConfig{}, r->intrinsics);
+  std::size_t i = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    if (i == r->frames.size()) {
+      i = 0;
+      odometry.reset(travd::CameraToMap::Identity());
+    }
+    travd::OdometryInput input;
+    input.timestamp_s = r->timestamps_s[i];
+    const travd::OdometryResult result = odometry.track(r->frames[i++], input);
+    iterations += result.iterations;
+    benchmark::DoNotOptimize(result.camera_to_map);
+  }
+  state.counters["gn_steps"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_OdometryTrackFr1Xyz)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
