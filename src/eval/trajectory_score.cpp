@@ -25,8 +25,10 @@ std::vector<double> stamps_of(const Trajectory& trajectory, const char* what) {
   return stamps;
 }
 
+// Through the quaternion: acos of the trace loses half the digits near 0.
 double rotation_angle_deg(const Eigen::Matrix3d& r) {
-  return std::acos(std::clamp((r.trace() - 1.0) * 0.5, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  const Eigen::Quaterniond q(r);
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180.0 / std::numbers::pi;
 }
 
 }  // namespace
