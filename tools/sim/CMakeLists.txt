@@ -1,9 +1,10 @@
 # Depth-camera simulator: test scenes with ground truth (see tools/sim/*.hpp).
 # Headers are included as "sim/..." (tools/ is on the include path).
 add_library(travd_sim STATIC
-  scene.cpp raycast.cpp trajectory.cpp renderer.cpp tum_writer.cpp ground_truth.cpp scenes.cpp simulation.cpp)
+  scene.cpp raycast.cpp trajectory.cpp renderer.cpp tum_writer.cpp ground_truth.cpp scenes.cpp simulation.cpp
+  wheel_odometry.cpp)
 target_include_directories(travd_sim PUBLIC ${PROJECT_SOURCE_DIR}/tools)
-target_link_libraries(travd_sim PUBLIC travd_label travd_io PRIVATE travd_warnings)
+target_link_libraries(travd_sim PUBLIC travd_label travd_io PRIVATE travd_eval travd_warnings)
 target_compile_features(travd_sim PUBLIC cxx_std_20)
 
 add_executable(travd-sim main.cpp)
@@ -16,5 +17,6 @@ if(TRAVD_BUILD_TESTS)
   travd_test(sim
     SOURCES ${_sim_tests}/test_raycast.cpp ${_sim_tests}/test_kinect_model.cpp ${_sim_tests}/test_trajectory.cpp
             ${_sim_tests}/test_renderer.cpp ${_sim_tests}/test_tum_writer.cpp ${_sim_tests}/test_ground_truth.cpp
+            ${_sim_tests}/test_wheel_odometry.cpp
     DEPS travd_sim)
 endif()

@@ -43,6 +43,24 @@ int main(int argc, char** argv) {
                    ->check(CLI::Range(-45.0, 45.0));
   app.add_flag("--no-noise", no_noise, "Ideal depth: no noise, quantisation or dropouts");
   app.add_flag("--no-ground-truth", no_ground_truth, "Skip the ground-truth map");
+  travd::sim::WheelOdometryConfig& odometry = config.wheel_odometry;
+  bool no_odometry = false;
+  app.add_flag("--no-odometry", no_odometry, "Do not write odometry.txt (the wheel-odometry-like trajectory)");
+  app.add_option("--odometry-drift-deg-per-m", odometry.heading_drift_deg_per_m,
+                 "odometry.txt: systematic heading drift, deg per metre driven")
+      ->check(CLI::Range(-90.0, 90.0))
+      ->capture_default_str();
+  app.add_option("--odometry-scale-error", odometry.scale_error, "odometry.txt: distance scale error (0.02: 2 % long)")
+      ->check(CLI::Range(-0.5, 0.5))
+      ->capture_default_str();
+  app.add_option("--odometry-noise", odometry.distance_noise_fraction,
+                 "odometry.txt: sigma of each step's length, relative")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_option("--odometry-heading-noise-deg", odometry.heading_noise_deg_per_sqrt_m,
+                 "odometry.txt: heading random walk, deg per sqrt(metre)")
+      ->check(CLI::Range(0.0, 90.0))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -58,6 +76,7 @@ int main(int argc, char** argv) {
       config.kinect.dropouts = false;
     }
     config.write_ground_truth = !no_ground_truth;
+    odometry.enabled = !no_odometry;
 
     const travd::sim::SimulationReport r = travd::sim::run_simulation(setup, config, out_dir);
     std::printf("%s: %d frames %dx%d into %s\n", scene_name.c_str(), r.frames, config.width_px, config.height_px,

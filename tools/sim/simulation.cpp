@@ -1,6 +1,7 @@
 #include "sim/simulation.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 
@@ -13,6 +14,7 @@ namespace {
 
 constexpr std::uint64_t kDepthNoiseStream = 1;
 constexpr std::uint64_t kAccelerometerStream = 2;
+constexpr std::uint64_t kWheelOdometryStream = 3;
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point start) {
@@ -59,6 +61,13 @@ SimulationReport run_simulation(const SceneSetup& setup, const SimulationConfig&
   report.frames = frames;
   std::size_t valid_pixels = 0;
   SimRandom accelerometer_noise = SimRandom::for_stream(config.seed, kAccelerometerStream, 0);
+  WheelOdometry wheel_odometry(config.wheel_odometry, SimRandom::for_stream(config.seed, kWheelOdometryStream, 0));
+  const WheelOdometryConfig& wo = config.wheel_odometry;
+  char odometry_description[160];
+  std::snprintf(odometry_description, sizeof odometry_description,
+                "heading drift %.3g deg/m, scale error %.3g, distance noise %.3g, heading noise %.3g deg/sqrt(m); seed %llu",
+                wo.heading_drift_deg_per_m, wo.scale_error, wo.distance_noise_fraction, wo.heading_noise_deg_per_sqrt_m,
+                static_cast<unsigned long long>(config.seed));
 
   for (int f = 0; f < frames; ++f) {
     const TrajectorySample sample = trajectory_at(setup.trajectory, frame_elapsed_s(setup.trajectory, f));
@@ -74,6 +83,9 @@ SimulationReport run_simulation(const SceneSetup& setup, const SimulationConfig&
     }
     const Clock::time_point write_start = Clock::now();
     writer.write_frame(f, sample.timestamp_s, depth, sample.camera_to_world, accel);
+    if (wo.enabled) {
+      writer.write_odometry(sample.timestamp_s, wheel_odometry.update(sample.camera_to_world), odometry_description);
+    }
     report.write_s += seconds_since(write_start);
   }
   const Clock::time_point finish_start = Clock::now();

@@ -14,6 +14,7 @@
 #include "sim/ground_truth.hpp"
 #include "sim/kinect_model.hpp"
 #include "sim/scenes.hpp"
+#include "sim/wheel_odometry.hpp"
 
 namespace travd::sim {
 
@@ -26,6 +27,7 @@ struct SimulationConfig {
   double depth_units_per_m = 5000.0;
   KinectConfig kinect;
   GroundTruthConfig ground_truth;
+  WheelOdometryConfig wheel_odometry;  // odometry.txt (enabled by default)
   bool write_ground_truth = true;
 };
 

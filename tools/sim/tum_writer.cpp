@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "eval/tum_trajectory.hpp"
 #include "io/png.hpp"
 
 namespace travd::sim {
@@ -79,20 +80,30 @@ void TumWriter::write_frame(int frame, double timestamp_s, const DepthImage& dep
   write_png_gray16((out_dir_ / name).string(), depth.width_px, depth.height_px, pixels_.data());
 
   std::fprintf(depth_list_.get(), "%.6f %s\n", timestamp_s, name.c_str());
-  const Eigen::Vector3d t = camera_to_world.translation();
-  Eigen::Quaterniond q(camera_to_world.linear());
-  q.normalize();
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-  std::fprintf(groundtruth_.get(), "%.6f %.7f %.7f %.7f %.9f %.9f %.9f %.9f\n", timestamp_s, t.x(), t.y(), t.z(),
-               q.x(), q.y(), q.z(), q.w());
+  std::fprintf(groundtruth_.get(), "%s\n", format_tum_pose(timestamp_s, camera_to_world).c_str());
   std::fprintf(accelerometer_.get(), "%.6f %.6f %.6f %.6f\n", timestamp_s, specific_force_cam_mps2.x(),
                specific_force_cam_mps2.y(), specific_force_cam_mps2.z());
+}
+
+void TumWriter::write_odometry(double timestamp_s, const CameraToMap& camera_to_odometry,
+                               const std::string& description) {
+  if (!depth_list_) throw InputError(out_dir_.string(), "write_odometry() after finish()");
+  if (!odometry_) {
+    odometry_ = open("odometry.txt");
+    std::fprintf(odometry_.get(),
+                 "# wheel-odometry-like camera trajectory (simulated): camera optical frame in the odometry frame\n"
+                 "# %s\n# timestamp tx ty tz qx qy qz qw\n",
+                 description.c_str());
+  }
+  std::fprintf(odometry_.get(), "%s\n", format_tum_pose(timestamp_s, camera_to_odometry).c_str());
 }
 
 void TumWriter::finish() {
   check(depth_list_, "depth.txt");
   check(groundtruth_, "groundtruth.txt");
   check(accelerometer_, "accelerometer.txt");
+  check(odometry_, "odometry.txt");
+  odometry_.reset();
   depth_list_.reset();
   groundtruth_.reset();
   accelerometer_.reset();

@@ -7,6 +7,8 @@
 //   accelerometer.txt   "# ..." header lines, then "timestamp ax ay az"
 //                       (specific force in the camera optical frame, m/s^2)
 //   calibration.txt     "# fx fy cx cy depth_scale", then one line of values
+//   odometry.txt        optional (write_odometry()), like groundtruth.txt: a
+//                       wheel-odometry-like camera trajectory (wheel_odometry.hpp)
 //
 // Contract: the constructor creates the directories and opens the files
 // (throws InputError naming the path on failure); write_frame() appends one
@@ -38,6 +40,8 @@ class TumWriter {
 
   void write_frame(int frame, double timestamp_s, const DepthImage& depth, const CameraToMap& camera_to_world,
                    const Eigen::Vector3d& specific_force_cam_mps2);
+  // Appends one line to odometry.txt (created, with its header, on first use).
+  void write_odometry(double timestamp_s, const CameraToMap& camera_to_odometry, const std::string& description);
   void finish();
 
  private:
@@ -51,7 +55,7 @@ class TumWriter {
   std::filesystem::path out_dir_;
   Intrinsics intrinsics_;
   double depth_units_per_m_;
-  File depth_list_, groundtruth_, accelerometer_;
+  File depth_list_, groundtruth_, accelerometer_, odometry_;
   std::vector<std::uint16_t> pixels_;
 };
 
