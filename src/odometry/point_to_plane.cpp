@@ -1,5 +1,6 @@
 #include "odometry/point_to_plane.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -25,30 +26,45 @@ AssociationLimits AssociationLimits::from(const OdometryConfig& config) {
   return limits;
 }
 
-void accumulate_point_to_plane(const NormalImage& current, const KeyframeModel& model,
-                               const Eigen::Isometry3d& keyframe_from_current, int stride_px,
-                               const AssociationLimits& limits, PointToPlaneSums& out) {
+std::size_t sample_capacity(int width_px, int height_px, int stride_px) {
+  const auto per_axis = [stride_px](int n) { return static_cast<std::size_t>((n + stride_px - 1 - stride_px / 2) / stride_px); };
+  return per_axis(width_px) * per_axis(height_px);
+}
+
+std::size_t gather_samples(const NormalImage& frame, int stride_px, SurfaceSample* out) {
+  std::size_t count = 0;
+  for (int v = stride_px / 2; v < frame.height_px; v += stride_px) {
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(frame.width_px);
+    for (int u = stride_px / 2; u < frame.width_px; u += stride_px) {
+      const std::size_t i = row + static_cast<std::size_t>(u);
+      const Eigen::Vector3f& p = frame.points_m[i];
+      const Eigen::Vector3f& n = frame.normals[i];
+      // NaN compares false: one test per vector rejects missing depth or normal.
+      if (!(p.z() > 0.0f) || !(n.z() == n.z())) continue;
+      out[count++] = SurfaceSample{p, n};
+    }
+  }
+  return count;
+}
+
+void accumulate_point_to_plane(const SurfaceSample* samples, std::size_t count, const KeyframeModel& model,
+                               const Eigen::Isometry3d& keyframe_from_current, const AssociationLimits& limits,
+                               PointToPlaneSums& out) {
   out = PointToPlaneSums{};
+  out.valid_samples = static_cast<int>(count);
   const Eigen::Matrix3f rotation = keyframe_from_current.linear().cast<float>();
   const Eigen::Vector3f translation = keyframe_from_current.translation().cast<float>();
-  // Float partial sums per image row (at most a few hundred terms, so ~1e-5
-  // relative error), flushed into double sums: SIMD-friendly in the loop,
-  // exact enough over the tens of thousands of pairs of a frame.
+  // Float partial sums per block (~1e-5 relative error over 256 terms),
+  // flushed into double: SIMD-friendly in the loop, exact enough overall.
+  constexpr std::size_t kBlock = 256;
   Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-  const int width = current.width_px;
-  for (int v = stride_px / 2; v < current.height_px; v += stride_px) {
-    Eigen::Matrix<float, 6, 6> row_h = Eigen::Matrix<float, 6, 6>::Zero();
-    Eigen::Matrix<float, 6, 1> row_g = Eigen::Matrix<float, 6, 1>::Zero();
-    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(width);
-    for (int u = stride_px / 2; u < width; u += stride_px) {
-      const std::size_t i = row + static_cast<std::size_t>(u);
-      const Eigen::Vector3f& p = current.points_m[i];
-      const Eigen::Vector3f& nc = current.normals[i];
-      // NaN compares false: one test per vector rejects missing depth or normal.
-      if (!(p.z() > 0.0f) || !(nc.z() == nc.z())) continue;
-      ++out.valid_samples;
-      const Eigen::Vector3f q = rotation * p + translation;
+  for (std::size_t begin = 0; begin < count; begin += kBlock) {
+    Eigen::Matrix<float, 6, 6> block_h = Eigen::Matrix<float, 6, 6>::Zero();
+    Eigen::Matrix<float, 6, 1> block_g = Eigen::Matrix<float, 6, 1>::Zero();
+    const std::size_t end = std::min(count, begin + kBlock);
+    for (std::size_t s = begin; s < end; ++s) {
+      const Eigen::Vector3f q = rotation * samples[s].point + translation;
       const int k = model.lookup(q);
       if (k < 0) continue;
       const Eigen::Vector3f& m = model.point(k);
@@ -56,7 +72,7 @@ void accumulate_point_to_plane(const NormalImage& current, const KeyframeModel& 
       const Eigen::Vector3f d = q - m;
       if (!(d.squaredNorm() <= limits.max_distance_sq_m2)) continue;
       const Eigen::Vector3f& n = model.normal(k);
-      if (!((rotation * nc).dot(n) >= limits.min_normal_cos)) continue;
+      if (!((rotation * samples[s].normal).dot(n) >= limits.min_normal_cos)) continue;
 
       const float r = n.dot(d);
       const float w = robust_weight(limits.loss, r, limits.robust_scale_m);
@@ -64,15 +80,15 @@ void accumulate_point_to_plane(const NormalImage& current, const KeyframeModel& 
       const Eigen::Vector3f c = q.cross(n);
       const Eigen::Matrix<float, 6, 1> j(c.x(), c.y(), c.z(), n.x(), n.y(), n.z());
       const Eigen::Matrix<float, 6, 1> wj = w * j;
-      row_h.noalias() += wj * j.transpose();
-      row_g += wj * r;
+      block_h.noalias() += wj * j.transpose();
+      block_g += wj * r;
       out.weight_sum += w;
       out.residual_sq_sum += r * r;
       out.range_sq_sum += q.squaredNorm();
       ++out.inliers;
     }
-    h += row_h.cast<double>();
-    g += row_g.cast<double>();
+    h += block_h.cast<double>();
+    g += block_g.cast<double>();
   }
   out.jtwj = h;
   out.jtwr = g;

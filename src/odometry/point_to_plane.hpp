@@ -1,17 +1,19 @@
 // One Gauss-Newton linearisation of point-to-plane ICP against a keyframe.
 //
-// For every stride-th pixel (u, v) of the current frame with a point p and a
-// normal n_c: q = T p (T = keyframe_from_current), paired with the keyframe
+// The current frame is first gathered into a compact list of the stride-th
+// pixels (u, v) that have a point p and a normal n_c (gather_samples), so the
+// iterations stream through contiguous records instead of two strided images.
+// For each sample: q = T p (T = keyframe_from_current), paired with the keyframe
 // point m and normal n at q's projection; the pair is kept when
 // |q - m| <= max_correspondence_m and (R n_c) . n >= cos(max_normal_angle).
 // Residual r = n . (q - m); under a left twist (w, t) of T, q -> q + w x q + t,
 // so the Jacobian row is J = [(q x n)^T, n^T]. The robust weight w(r) follows
 // RobustLoss; H = sum w J J^T, b = sum w J r (not yet divided by sigma^2).
 //
-// Numerics: the per-pixel transform, tests and rank-one updates run in float
-// (the points are float and millimetre-accurate); each image row's partial
-// sums are flushed into double, since tens of thousands of updates summed in
-// float would lose digits.
+// Numerics: the per-sample transform, tests and rank-one updates run in float
+// (the points are float and millimetre-accurate); partial sums over blocks of
+// kBlock samples are flushed into double, since tens of thousands of updates
+// summed in float would lose digits.
 //
 // Contract: pure; no allocation; the result is overwritten.
 #pragma once
@@ -22,6 +24,17 @@
 
 namespace travd {
 
+struct SurfaceSample {
+  Eigen::Vector3f point;
+  Eigen::Vector3f normal;
+};
+
+// Pixels (stride/2 + i*stride, stride/2 + j*stride) with a finite point and
+// normal, row by row, into out (room for sample_capacity(...) records).
+// Returns how many were written.
+[[nodiscard]] std::size_t sample_capacity(int width_px, int height_px, int stride_px);
+std::size_t gather_samples(const NormalImage& frame, int stride_px, SurfaceSample* out);
+
 struct PointToPlaneSums {
   Matrix6d jtwj = Matrix6d::Zero();
   Vector6d jtwr = Vector6d::Zero();
@@ -29,7 +42,7 @@ struct PointToPlaneSums {
   double residual_sq_sum = 0.0;  // unweighted r^2 over the inliers
   double range_sq_sum = 0.0;     // |q|^2 over the inliers (for the rotation scale)
   int inliers = 0;
-  int valid_samples = 0;  // sampled pixels with a point and a normal
+  int valid_samples = 0;  // samples offered (pixels with a point and a normal)
 };
 
 struct AssociationLimits {
@@ -41,8 +54,8 @@ struct AssociationLimits {
   static AssociationLimits from(const OdometryConfig& config);
 };
 
-void accumulate_point_to_plane(const NormalImage& current, const KeyframeModel& model,
-                               const Eigen::Isometry3d& keyframe_from_current, int stride_px,
-                               const AssociationLimits& limits, PointToPlaneSums& out);
+void accumulate_point_to_plane(const SurfaceSample* samples, std::size_t count, const KeyframeModel& model,
+                               const Eigen::Isometry3d& keyframe_from_current, const AssociationLimits& limits,
+                               PointToPlaneSums& out);
 
 }  // namespace travd
