@@ -55,8 +55,8 @@ DepthOdometry::DepthOdometry(const OdometryConfig& config, const Intrinsics& int
                              const CameraToMap& start_camera_to_map)
     : config_((validate(config), config)),
       limits_(AssociationLimits::from(config)),
-      model_(intrinsics, config.model_stride_px),
-      samples_(sample_capacity(intrinsics.width_px, intrinsics.height_px, config.finest_stride_px)) {
+      model_(intrinsics, config.model_stride_px) {
+  samples_.reserve(intrinsics.width_px, intrinsics.height_px, config.finest_stride_px);
   reset(start_camera_to_map);
 }
 
@@ -94,9 +94,9 @@ int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
   const double converged_rad = config_.converged_rotation_deg * kDegToRad;
   int steps = 0;
   for (int level = config_.pyramid_levels - 1; level >= 0; --level) {
-    const std::size_t count = gather_samples(frame, config_.finest_stride_px << level, samples_.data());
+    gather_samples(frame, config_.finest_stride_px << level, samples_);
     for (int it = 0; it < config_.max_iterations_per_level; ++it) {
-      accumulate_point_to_plane(samples_.data(), count, model_, keyframe_from_current, limits_, sums_);
+      accumulate_point_to_plane(samples_, model_, keyframe_from_current, limits_, sums_);
       if (sums_.inliers < 6) break;  // nothing to solve at this level; try finer
       Matrix6d information = sums_.jtwj * inv_sigma_sq;
       Vector6d gradient = sums_.jtwr * inv_sigma_sq;

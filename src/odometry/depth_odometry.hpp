@@ -37,8 +37,6 @@
 #include "odometry/odometry_types.hpp"
 #include "odometry/point_to_plane.hpp"
 
-#include <vector>
-
 namespace travd {
 
 class DepthOdometry {
@@ -77,7 +75,7 @@ class DepthOdometry {
   Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // previous frame's motion
   double last_timestamp_s_ = 0.0;
   bool initialised_ = false;
-  std::vector<SurfaceSample> samples_;  // the current frame at one level's stride
+  SampleSet samples_;  // the current frame at one level's stride
   PointToPlaneSums sums_;
   Matrix6d information_ = Matrix6d::Zero();
   double rotation_scale_m_ = 1.0;

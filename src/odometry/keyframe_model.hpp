@@ -41,6 +41,15 @@ class KeyframeModel {
   }
   [[nodiscard]] const Eigen::Vector3f& point(int index) const { return pixels_[static_cast<std::size_t>(index)].point; }
   [[nodiscard]] const Eigen::Vector3f& normal(int index) const { return pixels_[static_cast<std::size_t>(index)].normal; }
+  // The model as the SIMD kernel reads it: 6 floats per pixel (point, normal),
+  // row-major over width() x height(), and the projection onto that grid
+  // (index = int(v) * width + int(u) with u = fx x / z + cx + 0.5, ...).
+  struct Projection {
+    float fx, fy, cx, cy;
+    int width, height;
+  };
+  [[nodiscard]] Projection projection() const { return {fx_, fy_, cx_, cy_, width_, height_}; }
+  [[nodiscard]] const float* records() const { return pixels_.data()->point.data(); }
   [[nodiscard]] int width() const { return width_; }  // model grid
   [[nodiscard]] int image_width() const { return intrinsics_.width_px; }
   [[nodiscard]] int image_height() const { return intrinsics_.height_px; }
@@ -57,6 +66,7 @@ class KeyframeModel {
     Eigen::Vector3f point;
     Eigen::Vector3f normal;
   };
+  static_assert(sizeof(Pixel) == 6 * sizeof(float), "records() assumes 6 packed floats per pixel");
   std::vector<Pixel> pixels_;
   bool valid_ = false;
 };

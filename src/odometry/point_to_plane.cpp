@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 namespace travd {
 namespace {
@@ -26,12 +27,16 @@ AssociationLimits AssociationLimits::from(const OdometryConfig& config) {
   return limits;
 }
 
-std::size_t sample_capacity(int width_px, int height_px, int stride_px) {
-  const auto per_axis = [stride_px](int n) { return static_cast<std::size_t>((n + stride_px - 1 - stride_px / 2) / stride_px); };
-  return per_axis(width_px) * per_axis(height_px);
+void SampleSet::reserve(int width_px, int height_px, int stride_px) {
+  const auto per_axis = [stride_px](int n) {
+    return static_cast<std::size_t>((n + stride_px - 1 - stride_px / 2) / stride_px);
+  };
+  const std::size_t capacity = (per_axis(width_px) * per_axis(height_px) + 7) / 8 * 8;
+  for (std::vector<float>* v : {&px, &py, &pz, &nx, &ny, &nz}) v->assign(capacity, 0.0f);
+  count = 0;
 }
 
-std::size_t gather_samples(const NormalImage& frame, int stride_px, SurfaceSample* out) {
+void gather_samples(const NormalImage& frame, int stride_px, SampleSet& out) {
   std::size_t count = 0;
   for (int v = stride_px / 2; v < frame.height_px; v += stride_px) {
     const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(frame.width_px);
@@ -41,19 +46,38 @@ std::size_t gather_samples(const NormalImage& frame, int stride_px, SurfaceSampl
       const Eigen::Vector3f& n = frame.normals[i];
       // NaN compares false: one test per vector rejects missing depth or normal.
       if (!(p.z() > 0.0f) || !(n.z() == n.z())) continue;
-      out[count++] = SurfaceSample{p, n};
+      if (count == out.px.size()) throw std::invalid_argument("gather_samples: SampleSet reserved for a larger stride");
+      out.px[count] = p.x(), out.py[count] = p.y(), out.pz[count] = p.z();
+      out.nx[count] = n.x(), out.ny[count] = n.y(), out.nz[count] = n.z();
+      ++count;
     }
   }
-  return count;
+  out.count = count;
 }
 
-void accumulate_point_to_plane(const SurfaceSample* samples, std::size_t count, const KeyframeModel& model,
+namespace odometry_detail {
+bool cpu_has_avx2_fma() {
+#if defined(__x86_64__) || defined(__i386__)
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has;
+#else
+  return false;
+#endif
+}
+}  // namespace odometry_detail
+
+void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& model,
                                const Eigen::Isometry3d& keyframe_from_current, const AssociationLimits& limits,
-                               PointToPlaneSums& out) {
+                               PointToPlaneSums& out, PointToPlanePath path) {
   out = PointToPlaneSums{};
+  const std::size_t count = samples.count;
   out.valid_samples = static_cast<int>(count);
   const Eigen::Matrix3f rotation = keyframe_from_current.linear().cast<float>();
   const Eigen::Vector3f translation = keyframe_from_current.translation().cast<float>();
+  if (path == PointToPlanePath::kSimd && odometry_detail::cpu_has_avx2_fma()) {
+    odometry_detail::accumulate_avx2(samples, model, rotation, translation, limits, out);
+    return;
+  }
   // Float partial sums per block (~1e-5 relative error over 256 terms),
   // flushed into double: SIMD-friendly in the loop, exact enough overall.
   constexpr std::size_t kBlock = 256;
@@ -64,7 +88,9 @@ void accumulate_point_to_plane(const SurfaceSample* samples, std::size_t count, 
     Eigen::Matrix<float, 6, 1> block_g = Eigen::Matrix<float, 6, 1>::Zero();
     const std::size_t end = std::min(count, begin + kBlock);
     for (std::size_t s = begin; s < end; ++s) {
-      const Eigen::Vector3f q = rotation * samples[s].point + translation;
+      const Eigen::Vector3f p(samples.px[s], samples.py[s], samples.pz[s]);
+      const Eigen::Vector3f nc(samples.nx[s], samples.ny[s], samples.nz[s]);
+      const Eigen::Vector3f q = rotation * p + translation;
       const int k = model.lookup(q);
       if (k < 0) continue;
       const Eigen::Vector3f& m = model.point(k);
@@ -72,7 +98,7 @@ void accumulate_point_to_plane(const SurfaceSample* samples, std::size_t count, 
       const Eigen::Vector3f d = q - m;
       if (!(d.squaredNorm() <= limits.max_distance_sq_m2)) continue;
       const Eigen::Vector3f& n = model.normal(k);
-      if (!((rotation * samples[s].normal).dot(n) >= limits.min_normal_cos)) continue;
+      if (!((rotation * nc).dot(n) >= limits.min_normal_cos)) continue;
 
       const float r = n.dot(d);
       const float w = robust_weight(limits.loss, r, limits.robust_scale_m);

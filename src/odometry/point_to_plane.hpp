@@ -22,18 +22,23 @@
 #include "odometry/odometry_config.hpp"
 #include "odometry/odometry_types.hpp"
 
+#include <cstdint>
+#include <vector>
+
 namespace travd {
 
-struct SurfaceSample {
-  Eigen::Vector3f point;
-  Eigen::Vector3f normal;
+// The current frame's samples at one level's stride, structure of arrays so
+// the SIMD kernel loads eight at a time. Capacity is fixed by reserve().
+struct SampleSet {
+  std::vector<float> px, py, pz, nx, ny, nz;
+  std::size_t count = 0;
+  // Room for the samples of a width x height image at stride_px (padded to 8).
+  void reserve(int width_px, int height_px, int stride_px);
 };
 
 // Pixels (stride/2 + i*stride, stride/2 + j*stride) with a finite point and
-// normal, row by row, into out (room for sample_capacity(...) records).
-// Returns how many were written.
-[[nodiscard]] std::size_t sample_capacity(int width_px, int height_px, int stride_px);
-std::size_t gather_samples(const NormalImage& frame, int stride_px, SurfaceSample* out);
+// normal, row by row. Never allocates once out is reserved for that stride.
+void gather_samples(const NormalImage& frame, int stride_px, SampleSet& out);
 
 struct PointToPlaneSums {
   Matrix6d jtwj = Matrix6d::Zero();
@@ -54,8 +59,20 @@ struct AssociationLimits {
   static AssociationLimits from(const OdometryConfig& config);
 };
 
-void accumulate_point_to_plane(const SurfaceSample* samples, std::size_t count, const KeyframeModel& model,
+enum class PointToPlanePath : std::uint8_t {
+  kScalar,  // reference
+  kSimd,    // AVX2 + FMA, eight samples at a time, when the CPU has them; else kScalar
+};
+
+void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& model,
                                const Eigen::Isometry3d& keyframe_from_current, const AssociationLimits& limits,
-                               PointToPlaneSums& out);
+                               PointToPlaneSums& out, PointToPlanePath path = PointToPlanePath::kSimd);
+
+namespace odometry_detail {
+bool cpu_has_avx2_fma();
+// The AVX2 kernel (point_to_plane_avx2.cpp); same pairs, same sums up to rounding.
+void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const Eigen::Matrix3f& rotation,
+                     const Eigen::Vector3f& translation, const AssociationLimits& limits, PointToPlaneSums& out);
+}  // namespace odometry_detail
 
 }  // namespace travd

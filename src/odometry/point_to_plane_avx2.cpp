@@ -1,0 +1,142 @@
+// AVX2 + FMA kernel of accumulate_point_to_plane (see point_to_plane.hpp):
+// the scalar reference's tests and sums, eight samples per step. The model
+// pixels are fetched with masked gathers (lanes that failed a test load
+// nothing); every quantity of a failed lane is masked to zero before it is
+// summed, so a NaN there cannot leak into the sums.
+//
+// Built alone with -mavx2 -mfma (src/odometry/CMakeLists.txt); called only
+// when odometry_detail::cpu_has_avx2_fma() says the CPU has both.
+#include <immintrin.h>
+
+#include <algorithm>
+
+#include "odometry/point_to_plane.hpp"
+
+namespace travd::odometry_detail {
+namespace {
+
+// Lanes to double before adding: once per block, so the cost does not matter.
+double horizontal_sum(__m256 v) {
+  const __m256d s = _mm256_add_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(v)), _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1)));
+  const __m128d s2 = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_unpackhi_pd(s2, s2)));
+}
+
+__m256 gather(const float* records, __m256i base, int offset, __m256 mask) {
+  return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), records, _mm256_add_epi32(base, _mm256_set1_epi32(offset)),
+                                  mask, 4);
+}
+
+}  // namespace
+
+void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const Eigen::Matrix3f& rotation,
+                     const Eigen::Vector3f& translation, const AssociationLimits& limits, PointToPlaneSums& out) {
+  const KeyframeModel::Projection proj = model.projection();
+  const float* records = model.records();
+  __m256 r[3][3];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) r[a][b] = _mm256_set1_ps(rotation(a, b));
+  const __m256 t0 = _mm256_set1_ps(translation.x()), t1 = _mm256_set1_ps(translation.y()),
+               t2 = _mm256_set1_ps(translation.z());
+  const __m256 fx = _mm256_set1_ps(proj.fx), fy = _mm256_set1_ps(proj.fy);
+  const __m256 cx = _mm256_set1_ps(proj.cx), cy = _mm256_set1_ps(proj.cy), half = _mm256_set1_ps(0.5f);
+  const __m256 width = _mm256_set1_ps(static_cast<float>(proj.width));
+  const __m256 height = _mm256_set1_ps(static_cast<float>(proj.height));
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256 max_d2 = _mm256_set1_ps(limits.max_distance_sq_m2), min_cos = _mm256_set1_ps(limits.min_normal_cos);
+  const __m256 scale = _mm256_set1_ps(limits.robust_scale_m), inv_scale = _mm256_set1_ps(1.0f / limits.robust_scale_m);
+  const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+  const bool huber = limits.loss == RobustLoss::kHuber;
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+
+  double h[21] = {}, g[6] = {};
+  double weight_sum = 0.0, residual_sq_sum = 0.0, range_sq_sum = 0.0, inliers = 0.0;
+  constexpr std::size_t kBlock = 256;  // float partial sums, as in the scalar path
+  const std::size_t count = samples.count;
+  for (std::size_t begin = 0; begin < count; begin += kBlock) {
+    __m256 ah[21], ag[6];
+    for (__m256& v : ah) v = zero;
+    for (__m256& v : ag) v = zero;
+    __m256 aw = zero, ar2 = zero, aq = zero, an = zero;
+    const std::size_t end = std::min(count, begin + kBlock);
+    for (std::size_t s = begin; s < end; s += 8) {  // reserve() pads the arrays to 8
+      __m256 ok = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(end - s)), lanes));
+      const __m256 px = _mm256_loadu_ps(&samples.px[s]), py = _mm256_loadu_ps(&samples.py[s]),
+                   pz = _mm256_loadu_ps(&samples.pz[s]);
+      const __m256 qx = _mm256_fmadd_ps(r[0][0], px, _mm256_fmadd_ps(r[0][1], py, _mm256_fmadd_ps(r[0][2], pz, t0)));
+      const __m256 qy = _mm256_fmadd_ps(r[1][0], px, _mm256_fmadd_ps(r[1][1], py, _mm256_fmadd_ps(r[1][2], pz, t1)));
+      const __m256 qz = _mm256_fmadd_ps(r[2][0], px, _mm256_fmadd_ps(r[2][1], py, _mm256_fmadd_ps(r[2][2], pz, t2)));
+      const __m256 inv_z = _mm256_div_ps(one, qz);
+      const __m256 u = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fx, qx), inv_z), cx), half);
+      const __m256 v = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fy, qy), inv_z), cy), half);
+      ok = _mm256_and_ps(ok, _mm256_cmp_ps(qz, zero, _CMP_GT_OQ));
+      ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(v, zero, _CMP_GE_OQ)));
+      ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(u, width, _CMP_LT_OQ), _mm256_cmp_ps(v, height, _CMP_LT_OQ)));
+      if (_mm256_movemask_ps(ok) == 0) continue;
+      const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(proj.width)),
+                                             _mm256_cvttps_epi32(u));
+      const __m256i base = _mm256_and_si256(_mm256_mullo_epi32(index, _mm256_set1_epi32(6)), _mm256_castps_si256(ok));
+      const __m256 mz = gather(records, base, 2, ok);
+      ok = _mm256_and_ps(ok, _mm256_cmp_ps(mz, zero, _CMP_GT_OQ));
+      const __m256 dx = _mm256_sub_ps(qx, gather(records, base, 0, ok));
+      const __m256 dy = _mm256_sub_ps(qy, gather(records, base, 1, ok));
+      const __m256 dz = _mm256_sub_ps(qz, mz);
+      const __m256 d2 = _mm256_fmadd_ps(dx, dx, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dz, dz)));
+      ok = _mm256_and_ps(ok, _mm256_cmp_ps(d2, max_d2, _CMP_LE_OQ));
+      const __m256 nx = gather(records, base, 3, ok), ny = gather(records, base, 4, ok),
+                   nz = gather(records, base, 5, ok);
+      const __m256 cnx = _mm256_loadu_ps(&samples.nx[s]), cny = _mm256_loadu_ps(&samples.ny[s]),
+                   cnz = _mm256_loadu_ps(&samples.nz[s]);
+      const __m256 rnx = _mm256_fmadd_ps(r[0][0], cnx, _mm256_fmadd_ps(r[0][1], cny, _mm256_mul_ps(r[0][2], cnz)));
+      const __m256 rny = _mm256_fmadd_ps(r[1][0], cnx, _mm256_fmadd_ps(r[1][1], cny, _mm256_mul_ps(r[1][2], cnz)));
+      const __m256 rnz = _mm256_fmadd_ps(r[2][0], cnx, _mm256_fmadd_ps(r[2][1], cny, _mm256_mul_ps(r[2][2], cnz)));
+      const __m256 cosine = _mm256_fmadd_ps(rnx, nx, _mm256_fmadd_ps(rny, ny, _mm256_mul_ps(rnz, nz)));
+      ok = _mm256_and_ps(ok, _mm256_cmp_ps(cosine, min_cos, _CMP_GE_OQ));
+
+      const __m256 res = _mm256_fmadd_ps(nx, dx, _mm256_fmadd_ps(ny, dy, _mm256_mul_ps(nz, dz)));
+      const __m256 a = _mm256_and_ps(res, abs_mask);
+      __m256 w;
+      if (huber) {
+        w = _mm256_blendv_ps(_mm256_div_ps(scale, a), one, _mm256_cmp_ps(a, scale, _CMP_LE_OQ));
+      } else {
+        const __m256 x = _mm256_mul_ps(res, inv_scale);
+        const __m256 t = _mm256_fnmadd_ps(x, x, one);
+        w = _mm256_and_ps(_mm256_mul_ps(t, t), _mm256_cmp_ps(a, scale, _CMP_LT_OQ));
+      }
+      ok = _mm256_and_ps(ok, _mm256_cmp_ps(w, zero, _CMP_GT_OQ));
+      w = _mm256_and_ps(w, ok);
+      const __m256 rm = _mm256_and_ps(res, ok);
+      __m256 j[6] = {_mm256_fmsub_ps(qy, nz, _mm256_mul_ps(qz, ny)), _mm256_fmsub_ps(qz, nx, _mm256_mul_ps(qx, nz)),
+                     _mm256_fmsub_ps(qx, ny, _mm256_mul_ps(qy, nx)), nx, ny, nz};
+      for (__m256& e : j) e = _mm256_and_ps(e, ok);
+      int k = 0;
+      for (int p = 0; p < 6; ++p) {
+        const __m256 wj = _mm256_mul_ps(w, j[p]);
+        ag[p] = _mm256_fmadd_ps(wj, rm, ag[p]);
+        for (int q = p; q < 6; ++q, ++k) ah[k] = _mm256_fmadd_ps(wj, j[q], ah[k]);
+      }
+      aw = _mm256_add_ps(aw, w);
+      ar2 = _mm256_fmadd_ps(rm, rm, ar2);
+      const __m256 q2 = _mm256_fmadd_ps(qx, qx, _mm256_fmadd_ps(qy, qy, _mm256_mul_ps(qz, qz)));
+      aq = _mm256_add_ps(aq, _mm256_and_ps(q2, ok));
+      an = _mm256_add_ps(an, _mm256_and_ps(one, ok));
+    }
+    for (int k = 0; k < 21; ++k) h[k] += horizontal_sum(ah[k]);
+    for (int k = 0; k < 6; ++k) g[k] += horizontal_sum(ag[k]);
+    weight_sum += horizontal_sum(aw);
+    residual_sq_sum += horizontal_sum(ar2);
+    range_sq_sum += horizontal_sum(aq);
+    inliers += horizontal_sum(an);
+  }
+  int k = 0;
+  for (int a = 0; a < 6; ++a) {
+    out.jtwr(a) = g[a];
+    for (int b = a; b < 6; ++b, ++k) out.jtwj(a, b) = out.jtwj(b, a) = h[k];
+  }
+  out.weight_sum = weight_sum;
+  out.residual_sq_sum = residual_sq_sum;
+  out.range_sq_sum = range_sq_sum;
+  out.inliers = static_cast<int>(inliers);
+}
+
+}  // namespace travd::odometry_detail
