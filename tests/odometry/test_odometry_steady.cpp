@@ -6,15 +6,12 @@
 #include "odometry_scene.hpp"
 #include "support/counting_allocator.hpp"
 
-using travd::CameraToMap;
-using travd::DepthOdometry;
-using travd::NormalImage;
-using travd::OdometryConfig;
-using travd::OdometryResult;
-using travd::OdometryStatus;
-using travd::test::angle_deg;
-using travd::test::at_time;
-using travd::test::camera_pose;
+namespace {
+using namespace travd;  // NOLINT(google-build-using-namespace): a test of one namespace
+using test::angle_deg;
+using test::at_time;
+using test::camera_pose;
+}  // namespace
 
 TEST_CASE("odometry: a standing camera does not drift over 1000 noisy frames", "[odometry][steady]") {
   // Noise-free geometry rendered once; each frame then gets fresh Kinect noise
