@@ -42,6 +42,16 @@ Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& t) {
   return out;
 }
 
+// The left twist taking from to to (the inverse of apply_left_twist).
+Vector6d left_twist_between(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
+  const Eigen::Matrix3d r = to.linear() * from.linear().transpose();
+  const Eigen::AngleAxisd angle_axis(r);
+  Vector6d twist;
+  twist.head<3>() = angle_axis.angle() * angle_axis.axis();
+  twist.tail<3>() = to.translation() - r * from.translation();
+  return twist;
+}
+
 Eigen::Isometry3d guess_motion(const OdometryInput& input, const Eigen::Isometry3d& velocity) {
   if (input.prior_motion) return *input.prior_motion;
   Eigen::Isometry3d motion = velocity;
@@ -117,6 +127,24 @@ int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
   return steps;
 }
 
+void DepthOdometry::keep_guess_in_weak_directions(const Eigen::Isometry3d& guess,
+                                                  Eigen::Isometry3d& estimate) const {
+  if (analysis_.weak_count == 0) return;
+  // Each level and step finds its own weak subspace, and a direction that a
+  // coarse level thought observed may have moved; so, finally, the whole
+  // correction from the guess loses its component in the finest level's
+  // weak subspace (scaled coordinates: rotations times L).
+  Vector6d d;
+  d << rotation_scale_m_, rotation_scale_m_, rotation_scale_m_, 1.0, 1.0, 1.0;
+  Vector6d scaled = d.cwiseProduct(left_twist_between(guess, estimate));
+  for (int k = 0; k < analysis_.weak_count; ++k) {
+    const auto v = analysis_.eigenvectors.col(k);
+    scaled -= v * v.dot(scaled);
+  }
+  estimate = guess;
+  apply_left_twist(scaled.cwiseQuotient(d), estimate);
+}
+
 OdometryReason DepthOdometry::loss_reason(const OdometryResult& r, const Eigen::Isometry3d& motion,
                                           double timestamp_s) const {
   if (sums_.valid_samples < config_.min_inliers) return OdometryReason::kTooFewPoints;
@@ -157,7 +185,9 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
   const CameraToMap predicted = orthonormalised(last_pose_ * motion_guess);
   Eigen::Isometry3d keyframe_from_current = keyframe_to_map_.inverse() * predicted;
 
+  const Eigen::Isometry3d guess = keyframe_from_current;
   const int steps = align(frame, input, keyframe_from_current);
+  if (steps > 0) keep_guess_in_weak_directions(guess, keyframe_from_current);
   result.iterations = std::max(steps, 0);
   result.inliers = sums_.inliers;
   result.inlier_share = sums_.valid_samples > 0 ? static_cast<double>(sums_.inliers) / sums_.valid_samples : 0.0;

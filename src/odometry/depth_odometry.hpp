@@ -58,6 +58,8 @@ class DepthOdometry {
   // level's sums and step analysis in sums_ / analysis_. Returns the number of
   // Gauss-Newton steps, or -1 when a step was not finite.
   int align(const NormalImage& frame, const OdometryInput& input, Eigen::Isometry3d& keyframe_from_current);
+  // Resets the correction from the guess in the finest level's weak directions.
+  void keep_guess_in_weak_directions(const Eigen::Isometry3d& guess, Eigen::Isometry3d& estimate) const;
   // Adds the gravity prior's information and gradient for the estimate.
   void add_gravity_prior(const Eigen::Vector3d& gravity_cam, const Eigen::Isometry3d& keyframe_from_current,
                          Matrix6d& information, Vector6d& gradient) const;
