@@ -29,6 +29,11 @@ if(TRAVD_BUILD_TESTS)
   include(Catch)
 endif()
 
+# Real Kinect v1 data (TUM freiburg1_xyz) beside the checkout, never copied
+# into it; the tests and benchmarks that use it say "skipped" when it is absent.
+set(TRAVD_TUM_FR1_XYZ_DIR "${PROJECT_SOURCE_DIR}/../shared/data/tum_fr1_xyz" CACHE PATH
+  "TUM RGB-D freiburg1_xyz (depth, groundtruth, accelerometer_kinect)")
+
 add_subdirectory(src)
 add_subdirectory(tools)
 if(TRAVD_BUILD_TESTS)
