@@ -109,7 +109,7 @@ int run_odometry(const OdometryOptions& options) {
   }
 
   NormalEstimator normals(config.normals, intrinsics);
-  DepthOdometry odometry(OdometryConfig{}, intrinsics, start);
+  DepthOdometry odometry(config.odometry, intrinsics, start);
   DepthImage depth;
   Gray16Image raw;
   NormalImage image;

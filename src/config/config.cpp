@@ -255,7 +255,7 @@ const std::array kFields = {
           "ignore quaternions while the IMU's StatusWord says its filter is not valid"},
     // [pose]
     Field{TRAVD_CONFIG_CHOICE(pose, source), {}, "",
-          "camera pose: the replay's ground truth, base odometry over UDP, or none (gravity only)"},
+          "camera pose: the replay's ground truth, base odometry over UDP, none (gravity only), travd's depth odometry (icp), or it refining the UDP odometry (icp+udp)"},
     Field{TRAVD_CONFIG_KEY(pose, udp_listen_host), {}, "", "numeric address the odometry receiver binds", not_empty},
     Field{TRAVD_CONFIG_KEY(pose, udp_port), closed(1, 65535), "", "UDP port of the odometry receiver"},
     Field{TRAVD_CONFIG_KEY(pose, max_interpolation_gap_s), closed(0.0, 10.0), "s",
@@ -273,6 +273,29 @@ const std::array kFields = {
           "greatest pitch below the horizon the mount allows"},
     Field{TRAVD_CONFIG_KEY(pose, camera_roll_max_deg), closed(0.0, 180.0), "deg",
           "greatest roll about the optical axis the mount allows (upside down = 180)"},
+    // [odometry]: the depth odometry (pose.source = "icp" / "icp+udp"; odometry/odometry_config.hpp)
+    Field{TRAVD_CONFIG_KEY(odometry, finest_stride_px), closed(1, 32), "px", "pixel stride of the finest coarse-to-fine level"},
+    Field{TRAVD_CONFIG_KEY(odometry, pyramid_levels), closed(1, 5), "", "coarse-to-fine levels (each coarser one doubles the stride)"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_iterations_per_level), closed(1, 100), "", "Gauss-Newton steps per level at most"},
+    Field{TRAVD_CONFIG_KEY(odometry, model_stride_px), closed(1, 8), "px", "every n-th keyframe pixel is kept in the model"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_correspondence_m), open_closed(0.0, 1.0), "m", "largest point-to-point distance of a pair"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_normal_angle_deg), open_closed(0.0, 90.0), "deg", "largest angle between the normals of a pair"},
+    Field{TRAVD_CONFIG_CHOICE(odometry, robust_loss), {}, "", "robust weight of the residuals: huber keeps every pair, tukey drops far ones"},
+    Field{TRAVD_CONFIG_KEY(odometry, robust_scale_m), open_closed(0.0, 1.0), "m", "scale of the robust weight"},
+    Field{TRAVD_CONFIG_KEY(odometry, point_sigma_m), open_closed(0.0, 1.0), "m", "standard deviation of one point-to-plane residual"},
+    Field{TRAVD_CONFIG_KEY(odometry, converged_translation_m), closed_open(0.0, 0.01), "m", "a level stops below this update (and the rotation one)"},
+    Field{TRAVD_CONFIG_KEY(odometry, converged_rotation_deg), closed_open(0.0, 1.0), "deg", "a level stops below this update (and the translation one)"},
+    Field{TRAVD_CONFIG_KEY(odometry, gravity_sigma_deg), closed(-1.0, 90.0), "deg", "sigma of the gravity tilt prior (<= 0: no prior)"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_information_eigenvalue), closed_open(0.0, 1.0), "", "scaled information below which a direction is weak (degenerate view)"},
+    Field{TRAVD_CONFIG_KEY(odometry, keyframe_translation_m), open_closed(0.0, 10.0), "m", "motion from the keyframe that makes a new one"},
+    Field{TRAVD_CONFIG_KEY(odometry, keyframe_rotation_deg), open_closed(0.0, 180.0), "deg", "rotation from the keyframe that makes a new one"},
+    Field{TRAVD_CONFIG_KEY(odometry, keyframe_min_inlier_share), closed(0.0, 1.0), "", "inlier share below which the frame becomes the keyframe"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_inlier_share), closed(0.0, 1.0), "", "inlier share below which tracking is lost; <= keyframe_min_inlier_share"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_inliers), closed(6, 10000000), "pairs", "pairs below which tracking is lost"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_rms_residual_m), open_closed(0.0, 1.0), "m", "RMS residual above which tracking is lost"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_speed_mps), open_closed(0.0, 100.0), "m/s", "camera speed above which a motion is an implausible jump"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_rotation_rate_deg_s), open_closed(0.0, 10000.0), "deg/s", "rotation rate above which a motion is an implausible jump"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_frame_interval_s), open_closed(0.0, 10.0), "s", "shortest interval the jump rates are computed over"},
     // [shm]
     Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
     Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", valid_shm_name},
@@ -295,8 +318,8 @@ const std::array kFields = {
 
 #undef TRAVD_CONFIG_KEY
 
-constexpr std::array<std::string_view, 13> kTables = {"normals", "grid",  "label",  "fuse", "replay", "daemon", "threads",
-                                                       "kinect",  "can",   "pose",   "shm",  "udp",    "status"};
+constexpr std::array<std::string_view, 14> kTables = {"normals", "grid",  "label",  "fuse", "replay", "daemon", "threads",
+                                                       "kinect",  "can",   "pose",   "odometry", "shm", "udp", "status"};
 
 // A relation between keys; violation() returns "" when it holds. The error is
 // reported at the first of keys that the file sets.
@@ -351,6 +374,13 @@ const std::array kRelations = {
                return "pose.camera_pitch_down_min_deg (" + format_number(c.pose.camera_pitch_down_min_deg) +
                       " deg) must be < pose.camera_pitch_down_max_deg (" +
                       format_number(c.pose.camera_pitch_down_max_deg) + " deg)";
+             }},
+    Relation{{"odometry.min_inlier_share", "odometry.keyframe_min_inlier_share"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.odometry.min_inlier_share <= c.odometry.keyframe_min_inlier_share) return {};
+               return "odometry.min_inlier_share (" + format_number(c.odometry.min_inlier_share) +
+                      ") must be <= odometry.keyframe_min_inlier_share (" +
+                      format_number(c.odometry.keyframe_min_inlier_share) + ")";
              }},
     Relation{{"kinect.initial_backoff_s", "kinect.max_backoff_s"},
              [](const TravdConfig& c) -> std::string {

@@ -6,7 +6,7 @@
 // not start.
 //
 // File layout: tables [normals] [grid] [label] [fuse] [replay] [daemon]
-// [threads] [kinect] [can] [pose] [shm] [udp] [status] whose keys are the
+// [threads] [kinect] [can] [pose] [odometry] [shm] [udp] [status] whose keys are the
 // member names of the structs below (NormalsConfig ... StatusConfig). Every table and key is optional; what is absent keeps the
 // struct default. config/default.toml lists every key with unit, default and
 // range.
@@ -176,6 +176,7 @@ struct TravdConfig {
   KinectConfig kinect;
   CanConfig can;
   pose::PoseConfig pose;  // [pose]: the pose source's own config
+  OdometryConfig odometry;  // [odometry]: the depth odometry's own config
   ShmConfig shm;
   UdpConfig udp;
   StatusConfig status;

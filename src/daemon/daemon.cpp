@@ -171,7 +171,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
       config_text(std::move(text)),
       source(depth_source ? std::move(depth_source) : checked_source(c)),
       can(c.daemon.gravity == GravitySourceKind::kImu ? std::make_unique<CanImuReader>(can_config(c)) : nullptr),
-      pose_source(pose::make_pose_source(c.pose)),
+      pose_source(pose::make_pose_source(c.pose, source->intrinsics(), c.odometry)),
       pipeline(static_cast<std::size_t>(c.daemon.frame_pool_slots), source->intrinsics(),
                max_columns_per_frame(c.normals, c.grid),
                c.replay.pacing == ReplayPacing::kFast && c.daemon.source == DepthSourceKind::kReplay

@@ -14,6 +14,7 @@ void LabelStage::run(PipelineState& pipeline) {
     query.capture_time_s = static_cast<double>(slot.capture_time_ns) * 1e-9;
     query.gravity_cam = slot.gravity_cam;
     query.ground_truth_camera_to_map = slot.ground_truth;
+    query.normals = &slot.normals;
     const pose::PoseEstimate pose = pose_source_.lookup(query);
     if (!pose.usable()) {
       pipeline.counters.without_pose.add();

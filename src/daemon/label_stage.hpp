@@ -1,7 +1,9 @@
 // The label thread: the frame's pose, then step 3 of pipeline/frame_steps.hpp
 // (sparse grid, drop edges, truncated columns, labels).
 //
-// Owns: the pose source's lookup (it is called from this thread only) and the
+// Owns: the pose source's lookup (it is called from this thread only; with
+// pose.source = "icp" it runs the depth odometry on the frame's normals, so
+// its cost lands here, ~1 ms, beside the ~3-7 ms of the label step) and the
 // policy for frames without a usable pose: not labelled, not fused, counted
 // (a frame in the wrong place is worse than none). A pose that is only a
 // best guess, or a frame whose gravity is stale, is labelled and flagged

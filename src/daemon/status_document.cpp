@@ -125,6 +125,18 @@ nlohmann::json can_json(const std::string& interface_name, const CanImuStatus& i
           {"unknown_id_frames", imu.decoder.unknown_id_frames}};
 }
 
+// "tx,ty,rz": the twist axes (camera frame) the latest frame could not observe.
+std::string weak_axes_text(std::uint8_t mask) {
+  static constexpr std::array<const char*, 6> kNames{"rx", "ry", "rz", "tx", "ty", "tz"};
+  std::string out;
+  for (std::size_t i = 0; i < kNames.size(); ++i) {
+    if ((mask & (1u << i)) == 0) continue;
+    if (!out.empty()) out += ",";
+    out += kNames[i];
+  }
+  return out;
+}
+
 nlohmann::json pose_json(const pose::PoseSource& source) {
   const pose::PoseSourceCounters p = source.counters();
   nlohmann::json reasons = nlohmann::json::object();
@@ -133,6 +145,17 @@ nlohmann::json pose_json(const pose::PoseSource& source) {
   }
   nlohmann::json out = {{"source", source.name()}, {"lookups", p.lookups},       {"good", p.good},
                         {"unreliable", p.unreliable}, {"unavailable", p.unavailable}, {"reasons", reasons}};
+  if (p.has_icp) {
+    out["icp"] = {{"frames", p.icp.frames},
+                  {"good", p.icp.good},
+                  {"degenerate", p.icp.degenerate},
+                  {"lost", p.icp.lost},
+                  {"keyframes", p.icp.keyframes},
+                  {"prior_used", p.icp.prior_used},
+                  {"inlier_share", p.icp.inlier_share},
+                  {"rms_residual_m", p.icp.rms_residual_m},
+                  {"weak_axes", weak_axes_text(p.icp.weak_mask)}};
+  }
   if (p.has_odometry) {
     out["odometry"] = {{"datagrams", p.receiver.datagrams},       {"accepted", p.receiver.accepted},
                        {"out_of_order", p.receiver.out_of_order}, {"duplicates", p.receiver.duplicates},

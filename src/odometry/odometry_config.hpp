@@ -7,7 +7,10 @@
 // validates its config in its constructor. Choices are enums, never strings.
 #pragma once
 
+#include <array>
 #include <cstdint>
+
+#include "core/enum_names.hpp"
 
 namespace travd {
 
@@ -16,6 +19,9 @@ enum class RobustLoss : std::uint8_t {
   kHuber,  // w = 1 for |r| <= s, else s / |r|: keeps every pair, bounds its pull
   kTukey,  // w = (1 - (r/s)^2)^2 for |r| < s, else 0: ignores gross outliers
 };
+constexpr std::array<EnumName<RobustLoss>, 2> enum_names(RobustLoss) {
+  return {{{RobustLoss::kHuber, "huber"}, {RobustLoss::kTukey, "tukey"}}};
+}
 
 struct OdometryConfig {
   // --- data association and solver -------------------------------------

@@ -3,11 +3,12 @@
 #include <stdexcept>
 
 #include "core/geometry.hpp"
+#include "pose/icp_pose_source.hpp"
 
 namespace travd::pose {
 namespace {
 
-static_assert(static_cast<std::size_t>(PoseReason::kOdometryContended) + 1 == kPoseReasonCount);
+static_assert(static_cast<std::size_t>(PoseReason::kIcpNoStart) + 1 == kPoseReasonCount);
 static_assert(static_cast<std::size_t>(PoseFit::kContended) + 1 == kPoseFitCount);
 
 PoseEstimate estimate(const CameraToMap& camera_to_map, PoseStatus status, PoseReason reason) noexcept {
@@ -56,6 +57,9 @@ const char* to_string(PoseReason reason) noexcept {
     case PoseReason::kOdometryTooNew: return "odometry_too_new";
     case PoseReason::kOdometryGap: return "odometry_gap";
     case PoseReason::kOdometryContended: return "odometry_contended";
+    case PoseReason::kIcpDegenerate: return "icp_degenerate";
+    case PoseReason::kIcpLost: return "icp_lost";
+    case PoseReason::kIcpNoStart: return "icp_no_start";
   }
   return "unknown";
 }
@@ -156,12 +160,22 @@ PoseSourceCounters UdpOdometryPoseSource::counters() const noexcept {
   return c;
 }
 
-std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config) {
+std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config, const Intrinsics& intrinsics,
+                                             const OdometryConfig& odometry) {
   switch (config.source) {
     case PoseSourceKind::kReplay: return std::make_unique<ReplayPoseSource>();
     case PoseSourceKind::kNone: return std::make_unique<NoPoseSource>();
+    case PoseSourceKind::kIcp: return std::make_unique<IcpPoseSource>(odometry, intrinsics, config.mount, nullptr);
+    case PoseSourceKind::kIcpUdp: {
+      auto prior = std::make_unique<UdpOdometryPoseSource>(udp_source_config(config));
+      return std::make_unique<IcpPoseSource>(odometry, intrinsics, config.mount, std::move(prior));
+    }
     case PoseSourceKind::kUdp: break;
   }
+  return std::make_unique<UdpOdometryPoseSource>(udp_source_config(config));
+}
+
+UdpOdometryPoseSourceConfig udp_source_config(const PoseConfig& config) {
   UdpOdometryPoseSourceConfig udp;
   udp.receiver.listen_host = config.udp_listen_host;
   if (config.udp_port < 0 || config.udp_port > 65535) {
@@ -171,7 +185,7 @@ std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config) {
   udp.history.max_interpolation_gap_s = config.max_interpolation_gap_s;
   udp.history.max_extrapolation_s = config.max_extrapolation_s;
   udp.mount = config.mount;
-  return std::make_unique<UdpOdometryPoseSource>(udp);
+  return udp;
 }
 
 }  // namespace travd::pose

@@ -31,6 +31,7 @@
 
 #include "core/enum_names.hpp"
 #include "core/types.hpp"
+#include "odometry/odometry_config.hpp"
 #include "pose/camera_pose.hpp"
 #include "pose/pose_history.hpp"
 #include "pose/udp_odometry.hpp"
@@ -42,6 +43,9 @@ struct PoseQuery {
   double capture_time_s = 0.0;                // CLOCK_MONOTONIC (replay: the sequence's time line)
   std::optional<Eigen::Vector3d> gravity_cam;  // camera frame, pointing down
   std::optional<CameraToMap> ground_truth_camera_to_map;  // replay only
+  // The frame's points and normals (the normals stage's output): what the
+  // depth odometry registers. Valid for the call only.
+  const NormalImage* normals = nullptr;
 };
 
 enum class PoseStatus : std::uint8_t { kGood, kUnreliable, kUnavailable };
@@ -55,8 +59,11 @@ enum class PoseReason : std::uint8_t {
   kOdometryTooNew,      // odometry stopped or lags more than max_extrapolation_s
   kOdometryGap,         // odometry samples around the frame too far apart
   kOdometryContended,   // the odometry writer kept interrupting the read
+  kIcpDegenerate,       // depth odometry: some directions unobserved, taken from the prior / constant velocity
+  kIcpLost,             // depth odometry lost track: the frame is not fused, the model restarts at the prediction
+  kIcpNoStart,          // depth odometry has no start pose yet (no gravity, no prior)
 };
-inline constexpr std::size_t kPoseReasonCount = 8;
+inline constexpr std::size_t kPoseReasonCount = 11;
 [[nodiscard]] const char* to_string(PoseStatus status) noexcept;
 [[nodiscard]] const char* to_string(PoseReason reason) noexcept;
 
@@ -69,6 +76,20 @@ struct PoseEstimate {
 
 inline constexpr std::size_t kPoseFitCount = 7;
 
+// What the depth odometry did (pose source "icp" / "icp+udp").
+struct IcpCounters {
+  std::uint64_t frames = 0;
+  std::uint64_t good = 0;  // incl. the initialising first frame
+  std::uint64_t degenerate = 0;
+  std::uint64_t lost = 0;
+  std::uint64_t keyframes = 0;
+  std::uint64_t prior_used = 0;  // frames with a motion prior from the UDP odometry
+  // The latest frame:
+  double inlier_share = 0.0;
+  double rms_residual_m = 0.0;
+  std::uint8_t weak_mask = 0;  // odometry/odometry_types.hpp WeakAxis bits
+};
+
 struct PoseSourceCounters {
   std::uint64_t lookups = 0;
   std::uint64_t good = 0;
@@ -80,6 +101,9 @@ struct PoseSourceCounters {
   std::array<std::uint64_t, kPoseFitCount> by_fit{};  // index = PoseFit, one per lookup
   PoseHistoryCounters history;
   OdometryReceiverCounters receiver;
+  // Depth odometry only (has_icp):
+  bool has_icp = false;
+  IcpCounters icp;
 };
 
 class PoseSource {
@@ -171,9 +195,15 @@ class UdpOdometryPoseSource final : public PoseSource {
 };
 
 // The [pose] config table (src/config reads it into this struct directly).
-enum class PoseSourceKind : std::uint8_t { kReplay, kUdp, kNone };
-constexpr std::array<EnumName<PoseSourceKind>, 3> enum_names(PoseSourceKind) {
-  return {{{PoseSourceKind::kReplay, "replay"}, {PoseSourceKind::kUdp, "udp"}, {PoseSourceKind::kNone, "none"}}};
+// "icp": travd's own depth odometry (pose/icp_pose_source.hpp); "icp+udp":
+// the same, refining the base's odometry over UDP (its motion the prior).
+enum class PoseSourceKind : std::uint8_t { kReplay, kUdp, kNone, kIcp, kIcpUdp };
+constexpr std::array<EnumName<PoseSourceKind>, 5> enum_names(PoseSourceKind) {
+  return {{{PoseSourceKind::kReplay, "replay"},
+           {PoseSourceKind::kUdp, "udp"},
+           {PoseSourceKind::kNone, "none"},
+           {PoseSourceKind::kIcp, "icp"},
+           {PoseSourceKind::kIcpUdp, "icp+udp"}}};
 }
 
 struct PoseConfig {
@@ -194,8 +224,15 @@ struct PoseConfig {
   double camera_roll_max_deg = 45.0;
 };
 
+// The UDP odometry source's part of the [pose] config.
+[[nodiscard]] UdpOdometryPoseSourceConfig udp_source_config(const PoseConfig& config);
+
 // Builds the configured source (not started). Throws InputError for the UDP
-// source's socket, std::invalid_argument for impossible history limits.
-[[nodiscard]] std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config);
+// source's socket, std::invalid_argument for impossible history limits or an
+// odometry config out of range. intrinsics and odometry serve "icp" and
+// "icp+udp" only.
+[[nodiscard]] std::unique_ptr<PoseSource> make_pose_source(const PoseConfig& config,
+                                                           const Intrinsics& intrinsics = {},
+                                                           const OdometryConfig& odometry = {});
 
 }  // namespace travd::pose

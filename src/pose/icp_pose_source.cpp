@@ -1,0 +1,116 @@
+#include "pose/icp_pose_source.hpp"
+
+#include "core/geometry.hpp"
+
+namespace travd::pose {
+namespace {
+
+PoseEstimate answer(const CameraToMap& camera_to_map, PoseStatus status, PoseReason reason) noexcept {
+  PoseEstimate e;
+  e.camera_to_map = camera_to_map;
+  e.status = status;
+  e.reason = reason;
+  return e;
+}
+
+}  // namespace
+
+IcpPoseSource::IcpPoseSource(const OdometryConfig& config, const Intrinsics& intrinsics, const CameraMount& mount,
+                             std::unique_ptr<UdpOdometryPoseSource> prior)
+    : odometry_(config, intrinsics), mount_(mount), prior_(std::move(prior)) {}
+
+void IcpPoseSource::start() {
+  if (prior_) prior_->start();
+}
+
+void IcpPoseSource::stop() noexcept {
+  if (prior_) prior_->stop();
+}
+
+std::optional<CameraToMap> IcpPoseSource::start_pose(const PoseQuery& query,
+                                                     const std::optional<CameraToMap>& prior_pose) const noexcept {
+  if (prior_) return prior_pose;  // "icp+udp" starts in the odometry's frame, or waits for it
+  if (!query.gravity_cam) return std::nullopt;
+  const std::optional<Eigen::Matrix3d> level = gravity_aligned_rotation(*query.gravity_cam);
+  if (!level) return std::nullopt;
+  CameraToMap start = CameraToMap::Identity();
+  start.linear() = *level;
+  start.translation().z() = mount_.camera_z_m;
+  return start;
+}
+
+void IcpPoseSource::count(const OdometryResult& result, bool prior_used) noexcept {
+  frames_.fetch_add(1, std::memory_order_relaxed);
+  switch (result.status) {
+    case OdometryStatus::kInitialising:
+    case OdometryStatus::kGood: good_.fetch_add(1, std::memory_order_relaxed); break;
+    case OdometryStatus::kDegenerate: degenerate_.fetch_add(1, std::memory_order_relaxed); break;
+    case OdometryStatus::kLost: lost_.fetch_add(1, std::memory_order_relaxed); break;
+  }
+  if (result.new_keyframe) keyframes_.fetch_add(1, std::memory_order_relaxed);
+  if (prior_used) prior_used_.fetch_add(1, std::memory_order_relaxed);
+  inlier_share_.store(result.inlier_share, std::memory_order_relaxed);
+  rms_residual_m_.store(result.rms_residual_m, std::memory_order_relaxed);
+  weak_mask_.store(result.weak_mask, std::memory_order_relaxed);
+}
+
+PoseEstimate IcpPoseSource::lookup(const PoseQuery& query) noexcept {
+  std::optional<CameraToMap> prior_pose;
+  if (prior_) {
+    const PoseEstimate base = prior_->lookup(query);
+    if (base.status == PoseStatus::kGood) prior_pose = base.camera_to_map;
+  }
+  if (query.normals == nullptr) return record(answer(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpNoStart));
+  if (!started_) {
+    const std::optional<CameraToMap> start = start_pose(query, prior_pose);
+    if (!start) return record(answer(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpNoStart));
+    odometry_.reset(*start);
+    started_ = true;
+  }
+  OdometryInput input;
+  input.timestamp_s = query.capture_time_s;
+  input.gravity_cam = query.gravity_cam;
+  // p_previous = motion * p_current, both camera frames.
+  if (prior_pose && last_prior_pose_) input.prior_motion = last_prior_pose_->inverse() * *prior_pose;
+  last_prior_pose_ = prior_pose;
+  OdometryResult result;
+  try {
+    result = odometry_.track(*query.normals, input);
+  } catch (const std::exception&) {
+    // Only a frame of the wrong size gets here: a wiring error, not the data's.
+    return record(answer(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpLost));
+  }
+  count(result, input.prior_motion.has_value());
+  switch (result.status) {
+    case OdometryStatus::kInitialising:
+    case OdometryStatus::kGood: return record(answer(result.camera_to_map, PoseStatus::kGood, PoseReason::kNone));
+    case OdometryStatus::kDegenerate:
+      return record(answer(result.camera_to_map, PoseStatus::kUnreliable, PoseReason::kIcpDegenerate));
+    case OdometryStatus::kLost: break;
+  }
+  return record(answer(result.camera_to_map, PoseStatus::kUnavailable, PoseReason::kIcpLost));
+}
+
+PoseSourceCounters IcpPoseSource::counters() const noexcept {
+  PoseSourceCounters c = PoseSource::counters();
+  if (prior_) {
+    const PoseSourceCounters base = prior_->counters();
+    c.has_odometry = true;
+    c.by_fit = base.by_fit;
+    c.history = base.history;
+    c.receiver = base.receiver;
+  }
+  c.has_icp = true;
+  c.icp.frames = frames_.load(std::memory_order_relaxed);
+  c.icp.good = good_.load(std::memory_order_relaxed);
+  c.icp.degenerate = degenerate_.load(std::memory_order_relaxed);
+  c.icp.lost = lost_.load(std::memory_order_relaxed);
+  c.icp.keyframes = keyframes_.load(std::memory_order_relaxed);
+  c.icp.prior_used = prior_used_.load(std::memory_order_relaxed);
+  c.icp.inlier_share = inlier_share_.load(std::memory_order_relaxed);
+  c.icp.rms_residual_m = rms_residual_m_.load(std::memory_order_relaxed);
+  c.icp.weak_mask = weak_mask_.load(std::memory_order_relaxed);
+  return c;
+}
+
+}  // namespace travd::pose
