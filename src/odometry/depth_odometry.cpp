@@ -5,52 +5,18 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "odometry/twist.hpp"
+
 namespace travd {
 namespace {
 
+using odometry_detail::apply_left_twist;
+using odometry_detail::left_twist_between;
+using odometry_detail::orthonormalised;
+using odometry_detail::rotation_angle_rad;
+using odometry_detail::skew;
+
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-
-double rotation_angle_rad(const Eigen::Matrix3d& r) {
-  // Clamped so rounding just above 1 cannot give NaN.
-  return std::acos(std::clamp((r.trace() - 1.0) * 0.5, -1.0, 1.0));
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
-
-// T <- exp(step) T for the left twist (rx ry rz tx ty tz): the rotation by
-// the exact angle-axis, the translation added (first order, consistent with
-// the Jacobian q -> q + w x q + t; Gauss-Newton iterates the rest away).
-void apply_left_twist(const Vector6d& step, Eigen::Isometry3d& t) {
-  const Eigen::Vector3d w = step.head<3>();
-  const double angle = w.norm();
-  const Eigen::Matrix3d r =
-      angle > 0.0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
-  t.linear() = r * t.linear();
-  t.translation() = r * t.translation() + step.tail<3>();
-}
-
-// Products of rotations drift from orthonormality by rounding, and chaining
-// pose = last * (last^-1 * pose) (Isometry's inverse is the transpose) doubles
-// that drift every frame; projecting back onto SO(3) keeps it at rounding.
-Eigen::Isometry3d orthonormalised(const Eigen::Isometry3d& t) {
-  Eigen::Isometry3d out = t;
-  out.linear() = Eigen::Quaterniond(t.linear()).normalized().toRotationMatrix();
-  return out;
-}
-
-// The left twist taking from to to (the inverse of apply_left_twist).
-Vector6d left_twist_between(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
-  const Eigen::Matrix3d r = to.linear() * from.linear().transpose();
-  const Eigen::AngleAxisd angle_axis(r);
-  Vector6d twist;
-  twist.head<3>() = angle_axis.angle() * angle_axis.axis();
-  twist.tail<3>() = to.translation() - r * from.translation();
-  return twist;
-}
 
 Eigen::Isometry3d guess_motion(const OdometryInput& input, const Eigen::Isometry3d& velocity) {
   if (input.prior_motion) return *input.prior_motion;
