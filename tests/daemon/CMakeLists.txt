@@ -17,7 +17,7 @@ pkg_get_variable(TRAVD_DTEST_FREENECT_LIBDIR libfreenect libdir)
 set(TRAVD_DTEST_FAKENECT_DIR ${TRAVD_DTEST_FREENECT_LIBDIR}/fakenect)
 
 travd_test(daemon_whole
-  SOURCES test_daemon_replay.cpp test_daemon_kinect.cpp test_daemon_equivalence.cpp
+  SOURCES test_daemon_replay.cpp test_daemon_kinect.cpp test_daemon_equivalence.cpp test_daemon_icp.cpp
   DEPS travd_app travd_udp travd_acquire travd_kinect travd_config nlohmann_json::nlohmann_json rt
   LABELS daemon)
 target_compile_definitions(test_daemon_whole PRIVATE
