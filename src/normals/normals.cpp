@@ -4,6 +4,8 @@
 
 #include "normals/normals.hpp"
 
+#include "core/cpu_features.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -133,14 +135,6 @@ float float_at_most(double bound) {
   float f = static_cast<float>(bound);
   if (static_cast<double>(f) > bound) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
   return f;
-}
-
-bool cpu_has_avx2_fma() {
-#if defined(__x86_64__) || defined(__i386__)
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-#else
-  return false;
-#endif
 }
 
 // ---------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 #include "odometry/point_to_plane.hpp"
 
+#include "core/cpu_features.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -55,16 +57,7 @@ void gather_samples(const NormalImage& frame, int stride_px, SampleSet& out) {
   out.count = count;
 }
 
-namespace odometry_detail {
-bool cpu_has_avx2_fma() {
-#if defined(__x86_64__) || defined(__i386__)
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
-#else
-  return false;
-#endif
-}
-}  // namespace odometry_detail
+namespace odometry_detail {}  // namespace odometry_detail
 
 void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& model,
                                const Eigen::Isometry3d& keyframe_from_current, const AssociationLimits& limits,
@@ -74,7 +67,7 @@ void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& mo
   out.valid_samples = static_cast<int>(count);
   const Eigen::Matrix3f rotation = keyframe_from_current.linear().cast<float>();
   const Eigen::Vector3f translation = keyframe_from_current.translation().cast<float>();
-  if (path == PointToPlanePath::kSimd && odometry_detail::cpu_has_avx2_fma()) {
+  if (path == PointToPlanePath::kSimd && cpu_has_avx2_fma()) {
     odometry_detail::accumulate_avx2(samples, model, rotation, translation, limits, out);
     return;
   }

@@ -69,7 +69,6 @@ void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& mo
                                PointToPlaneSums& out, PointToPlanePath path = PointToPlanePath::kSimd);
 
 namespace odometry_detail {
-bool cpu_has_avx2_fma();
 // The AVX2 kernel (point_to_plane_avx2.cpp); same pairs, same sums up to rounding.
 void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const Eigen::Matrix3f& rotation,
                      const Eigen::Vector3f& translation, const AssociationLimits& limits, PointToPlaneSums& out);

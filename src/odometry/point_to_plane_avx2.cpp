@@ -5,7 +5,7 @@
 // summed, so a NaN there cannot leak into the sums.
 //
 // Built alone with -mavx2 -mfma (src/odometry/CMakeLists.txt); called only
-// when odometry_detail::cpu_has_avx2_fma() says the CPU has both.
+// when cpu_has_avx2_fma() (core/cpu_features.hpp) says the CPU has both.
 #include <immintrin.h>
 
 #include <algorithm>

@@ -2,6 +2,7 @@
 // reference on rendered frames, both losses, random offsets.
 #include <catch2/catch.hpp>
 
+#include "core/cpu_features.hpp"
 #include "odometry/point_to_plane.hpp"
 #include "odometry_scene.hpp"
 
@@ -9,7 +10,7 @@ using travd::PointToPlanePath;
 using travd::PointToPlaneSums;
 
 TEST_CASE("point to plane: the SIMD kernel gives the scalar reference's sums", "[odometry][simd]") {
-  if (!travd::odometry_detail::cpu_has_avx2_fma()) {
+  if (!travd::cpu_has_avx2_fma()) {
     WARN("skipped: this CPU has no AVX2 + FMA; kSimd runs the scalar path");
     SUCCEED("skipped");
     return;
