@@ -3,18 +3,6 @@
 #include "core/geometry.hpp"
 
 namespace travd::pose {
-namespace {
-
-PoseEstimate answer(const CameraToMap& camera_to_map, PoseStatus status, PoseReason reason) noexcept {
-  PoseEstimate e;
-  e.camera_to_map = camera_to_map;
-  e.status = status;
-  e.reason = reason;
-  return e;
-}
-
-}  // namespace
-
 IcpPoseSource::IcpPoseSource(const OdometryConfig& config, const Intrinsics& intrinsics, const CameraMount& mount,
                              std::unique_ptr<UdpOdometryPoseSource> prior)
     : odometry_(config, intrinsics), mount_(mount), prior_(std::move(prior)) {}
@@ -60,10 +48,10 @@ PoseEstimate IcpPoseSource::lookup(const PoseQuery& query) noexcept {
     const PoseEstimate base = prior_->lookup(query);
     if (base.status == PoseStatus::kGood) prior_pose = base.camera_to_map;
   }
-  if (query.normals == nullptr) return record(answer(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpNoStart));
+  if (query.normals == nullptr) return record(pose_estimate(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpNoStart));
   if (!started_) {
     const std::optional<CameraToMap> start = start_pose(query, prior_pose);
-    if (!start) return record(answer(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpNoStart));
+    if (!start) return record(pose_estimate(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpNoStart));
     odometry_.reset(*start);
     started_ = true;
   }
@@ -78,17 +66,17 @@ PoseEstimate IcpPoseSource::lookup(const PoseQuery& query) noexcept {
     result = odometry_.track(*query.normals, input);
   } catch (const std::exception&) {
     // Only a frame of the wrong size gets here: a wiring error, not the data's.
-    return record(answer(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpLost));
+    return record(pose_estimate(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpLost));
   }
   count(result, input.prior_motion.has_value());
   switch (result.status) {
     case OdometryStatus::kInitialising:
-    case OdometryStatus::kGood: return record(answer(result.camera_to_map, PoseStatus::kGood, PoseReason::kNone));
+    case OdometryStatus::kGood: return record(pose_estimate(result.camera_to_map, PoseStatus::kGood, PoseReason::kNone));
     case OdometryStatus::kDegenerate:
-      return record(answer(result.camera_to_map, PoseStatus::kUnreliable, PoseReason::kIcpDegenerate));
+      return record(pose_estimate(result.camera_to_map, PoseStatus::kUnreliable, PoseReason::kIcpDegenerate));
     case OdometryStatus::kLost: break;
   }
-  return record(answer(result.camera_to_map, PoseStatus::kUnavailable, PoseReason::kIcpLost));
+  return record(pose_estimate(result.camera_to_map, PoseStatus::kUnavailable, PoseReason::kIcpLost));
 }
 
 PoseSourceCounters IcpPoseSource::counters() const noexcept {

@@ -11,16 +11,8 @@ namespace {
 static_assert(static_cast<std::size_t>(PoseReason::kIcpNoStart) + 1 == kPoseReasonCount);
 static_assert(static_cast<std::size_t>(PoseFit::kContended) + 1 == kPoseFitCount);
 
-PoseEstimate estimate(const CameraToMap& camera_to_map, PoseStatus status, PoseReason reason) noexcept {
-  PoseEstimate e;
-  e.camera_to_map = camera_to_map;
-  e.status = status;
-  e.reason = reason;
-  return e;
-}
-
 PoseEstimate unavailable(PoseReason reason) noexcept {
-  return estimate(CameraToMap::Identity(), PoseStatus::kUnavailable, reason);
+  return pose_estimate(CameraToMap::Identity(), PoseStatus::kUnavailable, reason);
 }
 
 PoseReason reason_for(PoseFit fit) noexcept {
@@ -103,19 +95,19 @@ PoseEstimate ReplayPoseSource::lookup(const PoseQuery& query) noexcept {
     last_ = *query.ground_truth_camera_to_map;
     have_last_ = true;
     (void)level_for(query.gravity_cam);  // keeps the tilt current for frames without ground truth
-    return record(estimate(last_, PoseStatus::kGood, PoseReason::kNone));
+    return record(pose_estimate(last_, PoseStatus::kGood, PoseReason::kNone));
   }
   const Level level = level_for(query.gravity_cam);
   if (have_last_) {
-    if (!level.fresh) return record(estimate(last_, PoseStatus::kUnreliable, PoseReason::kNoGroundTruth));
+    if (!level.fresh) return record(pose_estimate(last_, PoseStatus::kUnreliable, PoseReason::kNoGroundTruth));
     // Hold where the camera was and where it looked, but take the tilt the
     // frame measured: a held tilt would tip the whole frame's labels.
     const CameraToMap held = compose_camera_to_map(*level.level_from_camera, last_.translation(),
                                                    camera_heading_rad(last_.linear()), CameraMount{});
-    return record(estimate(held, PoseStatus::kUnreliable, PoseReason::kNoGroundTruth));
+    return record(pose_estimate(held, PoseStatus::kUnreliable, PoseReason::kNoGroundTruth));
   }
   if (level.level_from_camera != nullptr) {
-    return record(estimate(compose_camera_to_map(*level.level_from_camera, Eigen::Vector3d::Zero(), 0.0, CameraMount{}),
+    return record(pose_estimate(compose_camera_to_map(*level.level_from_camera, Eigen::Vector3d::Zero(), 0.0, CameraMount{}),
                            PoseStatus::kUnreliable, PoseReason::kNoGroundTruth));
   }
   return record(unavailable(PoseReason::kNoGroundTruth));
@@ -126,8 +118,8 @@ PoseEstimate NoPoseSource::lookup(const PoseQuery& query) noexcept {
   if (level.level_from_camera == nullptr) return record(unavailable(PoseReason::kNoGravity));
   CameraToMap camera_to_map = CameraToMap::Identity();
   camera_to_map.linear() = *level.level_from_camera;
-  return record(level.fresh ? estimate(camera_to_map, PoseStatus::kGood, PoseReason::kNone)
-                            : estimate(camera_to_map, PoseStatus::kUnreliable, PoseReason::kNoGravity));
+  return record(level.fresh ? pose_estimate(camera_to_map, PoseStatus::kGood, PoseReason::kNone)
+                            : pose_estimate(camera_to_map, PoseStatus::kUnreliable, PoseReason::kNoGravity));
 }
 
 UdpOdometryPoseSource::UdpOdometryPoseSource(const UdpOdometryPoseSourceConfig& config)
@@ -145,10 +137,10 @@ PoseEstimate UdpOdometryPoseSource::lookup(const PoseQuery& query) noexcept {
                                                           heading_rad(odometry.pose.orientation), mount_);
   // Odometry problems are named first: they move the map, a held tilt only tips it.
   if (!odometry.trustworthy()) {
-    return record(estimate(camera_to_map, PoseStatus::kUnreliable, reason_for(odometry.fit)));
+    return record(pose_estimate(camera_to_map, PoseStatus::kUnreliable, reason_for(odometry.fit)));
   }
-  if (!level.fresh) return record(estimate(camera_to_map, PoseStatus::kUnreliable, PoseReason::kNoGravity));
-  return record(estimate(camera_to_map, PoseStatus::kGood, PoseReason::kNone));
+  if (!level.fresh) return record(pose_estimate(camera_to_map, PoseStatus::kUnreliable, PoseReason::kNoGravity));
+  return record(pose_estimate(camera_to_map, PoseStatus::kGood, PoseReason::kNone));
 }
 
 PoseSourceCounters UdpOdometryPoseSource::counters() const noexcept {

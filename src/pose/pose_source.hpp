@@ -74,6 +74,15 @@ struct PoseEstimate {
   [[nodiscard]] bool usable() const noexcept { return status != PoseStatus::kUnavailable; }
 };
 
+[[nodiscard]] inline PoseEstimate pose_estimate(const CameraToMap& camera_to_map, PoseStatus status,
+                                                PoseReason reason) noexcept {
+  PoseEstimate e;
+  e.camera_to_map = camera_to_map;
+  e.status = status;
+  e.reason = reason;
+  return e;
+}
+
 inline constexpr std::size_t kPoseFitCount = 7;
 
 // What the depth odometry did (pose source "icp" / "icp+udp").

@@ -155,4 +155,35 @@ inline Clock::time_point stop_cleanly(ChildProcess& daemon, int signal_number, c
   return sent_at;
 }
 
+// A daemon run that ends with its input: `travd run` on config (written to
+// the scratch dir; config.shm_name and status_socket must be set) until no new
+// capture appeared for 1.5 s, then its status document, then SIGTERM with the
+// clean-stop checks. What the controller saw is in `seen`.
+struct FinishedRun {
+  InputEndObservation seen;
+  nlohmann::json status;
+  std::string config_path;
+};
+
+inline FinishedRun run_until_input_ends(const ScratchDir& scratch, const DaemonTestConfig& config,
+                                        const std::string& test, std::chrono::milliseconds timeout,
+                                        const std::vector<std::string>& environment = {}) {
+  FinishedRun run;
+  run.config_path = scratch.file("travd.toml");
+  write_text_file(run.config_path, config.to_toml());
+  ChildProcess daemon(daemon_argv(run.config_path), daemon_environment(nullptr, 0, environment),
+                      scratch.file("travd.out"), scratch.file("travd.err"));
+  PrintFilesAtExit logs({scratch.file("travd.err")});
+  run.seen = follow_until_input_ends(config.shm_name, daemon, 1.5, timeout);
+  REQUIRE(daemon.running());
+  REQUIRE(run.seen.ended);
+  std::string error;
+  const auto status = status_request(config.status_socket, R"({"cmd":"status"})", error);
+  INFO("status request: " << error);
+  REQUIRE(status.has_value());
+  run.status = *status;
+  (void)stop_cleanly(daemon, SIGTERM, "SIGTERM", test);
+  return run;
+}
+
 }  // namespace travd::daemon_test

@@ -33,34 +33,21 @@ TEST_CASE("travd run on a fast replay publishes exactly travd replay's map", "[d
   config.shm_name = shm.name();
   config.window_cells = 300;  // 12 m: the whole drive
   config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
-
-  ChildProcess daemon(daemon_argv(config_path), daemon_environment(nullptr, 0), scratch.file("travd.out"),
-                      scratch.file("travd.err"));
-  PrintFilesAtExit logs({scratch.file("travd.err")});
-  const InputEndObservation seen = follow_until_input_ends(shm.name(), daemon, 1.5, 60s);
-  REQUIRE(daemon.running());
-  REQUIRE(seen.ended);
-  std::string error;
-  const auto status = status_request(config.status_socket, R"({"cmd":"status"})", error);
-  INFO("status: " << error);
-  REQUIRE(status.has_value());
-  const travd::TravdConfig travd_config = travd::load_config(config_path);
+  const FinishedRun run = run_until_input_ends(scratch, config, test, 60s);
+  const travd::TravdConfig travd_config = travd::load_config(run.config_path);
   const travd::TumSequence sequence = travd::TumSequence::open(sequence_dir, travd_config.replay.max_time_difference_s);
-  const auto& frames = (*status)["frames"];
+  const auto& frames = run.status["frames"];
   report_figure(test, "daemon frames " + frames.dump());
   CHECK(frames["processed"] == sequence.size());
   CHECK(frames["dropped"] == 0);
   CHECK(frames["queue_policy"] == "every_frame");
-  (void)stop_cleanly(daemon, SIGTERM, "SIGTERM", test);
 
   // The replay's map of the same sequence and config, on this thread.
   travd::Engine engine(travd::engine_config(travd_config), sequence.intrinsics());
   const auto replayed = travd::app::replay_sequence(sequence, travd_config, engine, sequence.size());
   REQUIRE(replayed.processed == sequence.size());
 
-  const travd_shm_header* header = header_of(seen.latest_copy);
+  const travd_shm_header* header = header_of(run.seen.latest_copy);
   REQUIRE(header != nullptr);
   std::size_t observed = 0, differing = 0;
   for (std::uint32_t row = 0; row < header->height_cells; ++row) {

@@ -66,28 +66,16 @@ TEST_CASE("travd run with pose.source = icp on a replay: the odometry places a t
   config.shm_name = shm.name();
   config.window_cells = 200;
   config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
-
-  ChildProcess daemon(daemon_argv(config_path), daemon_environment(nullptr, 0), scratch.file("travd.out"),
-                      scratch.file("travd.err"));
-  PrintFilesAtExit logs({scratch.file("travd.err")});
-  const InputEndObservation seen = follow_until_input_ends(shm.name(), daemon, 1.5, 120s);
-  REQUIRE(daemon.running());
-  REQUIRE(seen.ended);
-  std::string error;
-  const auto status = status_request(config.status_socket, R"({"cmd":"status"})", error);
-  INFO("status request: " << error);
-  REQUIRE(status.has_value());
-  report_figure(test, "pose " + (*status)["pose"].dump());
-  (void)stop_cleanly(daemon, SIGTERM, "SIGTERM", test);
+  const FinishedRun run = run_until_input_ends(scratch, config, test, 120s);
+  const nlohmann::json& status = run.status;
+  report_figure(test, "pose " + status["pose"].dump());
 
   const travd::TumSequence sequence = travd::TumSequence::open(sequence_dir);
-  const auto& icp = (*status)["pose"]["icp"];
+  const auto& icp = status["pose"]["icp"];
   REQUIRE(icp.is_object());
   CHECK(icp["frames"] == sequence.size());
   CHECK(icp["lost"] == 0);
-  CHECK(number_at(*status, {"frames", "processed"}) == static_cast<double>(sequence.size()));
+  CHECK(number_at(status, {"frames", "processed"}) == static_cast<double>(sequence.size()));
 
   // Where the odometry says the camera ended, against the truth: the drive's
   // length and the turn, in the odometry's own gravity-aligned frame (it
@@ -95,7 +83,7 @@ TEST_CASE("travd run with pose.source = icp on a replay: the odometry places a t
   const travd::CameraToMap first = *sequence.frame(0).camera_to_world;
   const travd::CameraToMap last = *sequence.frame(sequence.size() - 1).camera_to_world;
   const double true_distance_m = (last.translation() - first.translation()).head<2>().norm();
-  const auto& position = (*status)["map"]["camera_position_m"];
+  const auto& position = status["map"]["camera_position_m"];
   REQUIRE(position.is_array());
   const Eigen::Vector3d end(position[0].get<double>(), position[1].get<double>(), position[2].get<double>());
   const double distance_m = end.head<2>().norm();
@@ -106,7 +94,7 @@ TEST_CASE("travd run with pose.source = icp on a replay: the odometry places a t
   CHECK(std::abs(end.z() - kCameraHeightM) < 0.03);
 
   // The map is level and in place: the floor at z = 0, obstacles seen.
-  const travd_shm_header* header = header_of(seen.latest_copy);
+  const travd_shm_header* header = header_of(run.seen.latest_copy);
   REQUIRE(header != nullptr);
   report_figure(test, std::to_string(header->count_traversable) + " traversable, " +
                           std::to_string(header->count_non_traversable) + " non-traversable cells");
@@ -150,27 +138,16 @@ TEST_CASE("travd run with pose.source = icp on fakenect: a standing Kinect does 
   config.shm_name = shm.name();
   config.window_cells = 200;
   config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
-  ChildProcess daemon(daemon_argv(config_path),
-                      daemon_environment(nullptr, 0,
-                                         {std::string("LD_LIBRARY_PATH=") + kFakenectDir, "FAKENECT_PATH=" + dump}),
-                      scratch.file("travd.out"), scratch.file("travd.err"));
-  PrintFilesAtExit logs({scratch.file("travd.err")});
-  const InputEndObservation seen = follow_until_input_ends(shm.name(), daemon, 1.5, 60s);
-  REQUIRE(daemon.running());
-  REQUIRE(seen.ended);
-  std::string error;
-  const auto status = status_request(config.status_socket, R"({"cmd":"status"})", error);
-  REQUIRE(status.has_value());
-  report_figure(test, "pose " + (*status)["pose"].dump());
-  (void)stop_cleanly(daemon, SIGTERM, "SIGTERM", test);
+  const FinishedRun run = run_until_input_ends(scratch, config, test, 60s,
+                                               {std::string("LD_LIBRARY_PATH=") + kFakenectDir, "FAKENECT_PATH=" + dump});
+  const nlohmann::json& status = run.status;
+  report_figure(test, "pose " + status["pose"].dump());
 
-  const auto& icp = (*status)["pose"]["icp"];
+  const auto& icp = status["pose"]["icp"];
   REQUIRE(icp.is_object());
   CHECK(icp["frames"].get<double>() >= 20);  // a loaded machine may drop live frames: that is the policy
   CHECK(icp["lost"] == 0);
-  const auto& position = (*status)["map"]["camera_position_m"];
+  const auto& position = status["map"]["camera_position_m"];
   REQUIRE(position.is_array());
   const Eigen::Vector3d end(position[0].get<double>(), position[1].get<double>(), position[2].get<double>());
   report_figure(test, "camera after the dump at (" + std::to_string(end.x()) + ", " + std::to_string(end.y()) + ", " +
@@ -178,7 +155,7 @@ TEST_CASE("travd run with pose.source = icp on fakenect: a standing Kinect does 
   // It started at (0, 0, camera height) and never moved.
   CHECK(end.head<2>().norm() < 0.01);
   CHECK(std::abs(end.z() - kCameraHeightM) < 0.01);
-  const travd_shm_header* header = header_of(seen.latest_copy);
+  const travd_shm_header* header = header_of(run.seen.latest_copy);
   REQUIRE(header != nullptr);
   CHECK(header->count_traversable > 1000);
   CHECK(std::abs(median_traversable_height_mm(header)) < 30);
