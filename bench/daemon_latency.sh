@@ -8,13 +8,16 @@
 # single-threaded engine (`travd replay`, as fast as it goes), i.e. what one
 # frame costs without the pipeline.
 #
-# Usage: bench/daemon_latency.sh BUILD_DIR [DURATION_S] [WIDTH HEIGHT]
-# Prints a Markdown table (README "Daemon latency").
+# Usage: bench/daemon_latency.sh BUILD_DIR [DURATION_S] [WIDTH HEIGHT] [POSE_SOURCE]
+# POSE_SOURCE: replay (default, the drive's ground truth) or icp (travd's
+# depth odometry on the label thread). Prints a Markdown table (README
+# "Daemon latency").
 set -euo pipefail
 build=${1:?usage: bench/daemon_latency.sh BUILD_DIR [DURATION_S] [WIDTH HEIGHT]}
 duration=${2:-20}
 width=${3:-640}
 height=${4:-480}
+pose=${5:-replay}
 work=$(mktemp -d /tmp/travd-bench.XXXXXX)
 trap 'kill $travd_pid 2>/dev/null || true; rm -rf "$work"' EXIT
 travd_pid=""
@@ -33,6 +36,9 @@ enabled = true
 port = 47299
 [status]
 socket_path = "$work/status.sock"
+[pose]
+source = "$pose"
+camera_z_m = 0.55
 TOML
 "$build/src/app/travd" run --config "$work/bench.toml" 2>"$work/travd.log" &
 travd_pid=$!
@@ -52,7 +58,7 @@ baseline_ms = float(sys.argv[2]) * 1000.0 / 150.0
 up = d["uptime_s"]
 f = d["frames"]
 lat = d["latency"]["arrival_to_publish"]
-print(f"{sys.argv[3]}x{sys.argv[4]}, {up:.0f} s at 30 Hz: {f['acquired']} frames acquired, {f['processed']} fused, "
+print(f"{sys.argv[3]}x{sys.argv[4]}, pose {d['pose']['source']}, {up:.0f} s at 30 Hz: {f['acquired']} frames acquired, {f['processed']} fused, "
       f"{f['dropped']} dropped, {f['rate_hz']:.1f} maps/s")
 print()
 print("| | p50 ms | p99 ms | max ms | CPU % of one core |")
