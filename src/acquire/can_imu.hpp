@@ -34,6 +34,11 @@
 
 namespace travd {
 
+// The [can] table of the config file is this struct (src/config): interface
+// is interface_name, imu_axes_in_camera is gravity.imu_to_camera_rotation, the
+// other keys are the members of xsens and gravity by their names. The members
+// below them (and xsens.sample_time_s_per_tick, gravity's world gravity and
+// quaternion tolerance) are not config keys.
 struct CanImuConfig {
   std::string interface_name = "can0";
   XsensCanConfig xsens;

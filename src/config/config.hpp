@@ -6,10 +6,17 @@
 // not start.
 //
 // File layout: tables [normals] [grid] [label] [fuse] [replay] [daemon]
-// [threads] [kinect] [can] [pose] [odometry] [shm] [udp] [status] whose keys are the
-// member names of the structs below (NormalsConfig ... StatusConfig). Every table and key is optional; what is absent keeps the
-// struct default. config/default.toml lists every key with unit, default and
-// range.
+// [threads] [kinect] [can] [pose] [odometry] [shm] [udp] [status], one per member of
+// TravdConfig. The member's type is the config of whoever uses the table (the
+// stage configs, the daemon's structs below, and the subsystems' own structs
+// for [kinect] [can] [pose] [odometry] [shm] [udp] [status]), so nothing copies the
+// loader's result into a second struct. Keys are member names, also of nested
+// structs ([kinect] fx_px is kinect.intrinsics.fx_px); the two exceptions are
+// named where the struct is declared (CanImuConfig). Axis permutations
+// ("z,-x,-y") are read into the rotation matrix the subsystem uses
+// (core/axis_permutation.hpp). Every table and key is optional; what is absent
+// keeps the struct default. config/default.toml lists every key with unit,
+// default and range.
 //
 // Contract: parse_config/load_config throw InputError for
 //   * TOML syntax errors                 "FILE:LINE: TOML syntax error: ..."
@@ -31,14 +38,17 @@
 #include <string_view>
 #include <vector>
 
-#include <Eigen/Core>
-
+#include "acquire/can_imu.hpp"
+#include "core/axis_permutation.hpp"
 #include "core/enum_names.hpp"
 #include "fuse/traversability_map.hpp"
-#include "kinect/kinect_calibration.hpp"
+#include "kinect/kinect_source.hpp"
 #include "normals/normals.hpp"
 #include "pipeline/frame_steps.hpp"
 #include "pose/pose_source.hpp"
+#include "shm/shm_map.hpp"
+#include "status/status_server.hpp"
+#include "udp/map_sender.hpp"
 
 namespace travd {
 
@@ -101,68 +111,12 @@ struct ThreadsConfig {
   int fuse_fifo_priority = 0;
 };
 
-// Live Kinect v1 through libfreenect (daemon.source = "kinect").
-struct KinectConfig {
-  int device_index = 0;
-  double initial_backoff_s = 0.5;
-  double max_backoff_s = 8.0;
-  double stall_timeout_s = 2.0;
-  double accel_period_s = 0.1;
-  // Camera-frame direction of each accelerometer axis x, y, z, as a signed
-  // permutation ("x,y,z" = the same axes, "z,-x,-y" = accelerometer x is the
-  // camera's z, ...). The reading is specific force (+g up at rest).
-  // Default: the real Kinect v1's axes (kinect/kinect_calibration.hpp).
-  std::string accel_axes_in_camera = kinect::kAccelAxesInCamera;
-  // Pinhole intrinsics of the IR depth image at 640x480 (libfreenect's 11-bit
-  // depth is not registered to the colour camera). Default: N. Burrus's
-  // published Kinect v1 IR calibration; see the README to calibrate a unit.
-  double fx_px = kinect::kIrFxPx;
-  double fy_px = kinect::kIrFyPx;
-  double cx_px = kinect::kIrCxPx;
-  double cy_px = kinect::kIrCyPx;
-};
-
-// Xsens MTi IMU over SocketCAN (daemon.gravity = "imu").
-struct CanConfig {
-  std::string interface = "can0";
-  double stale_after_s = 0.5;
-  int acceleration_id = 0x034;
-  int quaternion_id = 0x021;
-  int sample_time_id = 0x005;
-  int status_word_id = 0x011;
-  double acceleration_mps2_per_lsb = 1.0 / 256.0;
-  double quaternion_per_lsb = 1.0 / 32767.0;
-  // Camera-frame direction of each IMU axis (signed permutation, see KinectConfig).
-  std::string imu_axes_in_camera = "x,y,z";
-  double acceleration_time_constant_s = 0.5;
-  bool require_filter_valid = true;
-};
-
-// POSIX shared-memory map for the motion controller (include/travd/travd_shm.h).
-struct ShmConfig {
-  bool enabled = true;
-  std::string name = "/travd_map";
-  int width_cells = 200;
-  int height_cells = 200;
-  int mode = 0640;
-};
-
-// UDP map for the motor controller (include/travd/travd_udp.h).
-struct UdpConfig {
-  bool enabled = false;
-  std::string host = "127.0.0.1";
-  int port = 47200;
-  int decimation = 1;  // send every n-th map update
-  int width_cells = 200;
-  int height_cells = 200;
-};
-
-// Field-diagnostics socket (src/status/status_server.hpp).
-struct StatusConfig {
-  bool enabled = true;
-  std::string socket_path = "/run/travd/status.sock";
-  int socket_mode = 0660;
-  int max_clients = 16;
+// An output the daemon runs only when `enabled` ([shm], [udp], [status]
+// enabled = ...). The flag is the daemon's; the rest of the table is the
+// output's own config struct, the base, which is what its constructor takes.
+template <typename Config, bool kEnabledByDefault>
+struct Switchable : Config {
+  bool enabled = kEnabledByDefault;
 };
 
 struct TravdConfig {
@@ -173,13 +127,14 @@ struct TravdConfig {
   ReplayConfig replay;
   DaemonConfig daemon;
   ThreadsConfig threads;
-  KinectConfig kinect;
-  CanConfig can;
-  pose::PoseConfig pose;  // [pose]: the pose source's own config
-  OdometryConfig odometry;  // [odometry]: the depth odometry's own config
-  ShmConfig shm;
-  UdpConfig udp;
-  StatusConfig status;
+  // The subsystems' own config structs (each header says how its keys map):
+  kinect::KinectSourceConfig kinect;            // live Kinect (daemon.source = "kinect")
+  CanImuConfig can;                             // Xsens IMU over SocketCAN (daemon.gravity = "imu")
+  pose::PoseConfig pose;                        // where each frame's pose comes from
+  OdometryConfig odometry;                      // the depth odometry (pose.source = "icp" / "icp+udp")
+  Switchable<ShmWriterConfig, true> shm;        // map for the motion controller (include/travd/travd_shm.h)
+  Switchable<udp::UdpSenderConfig, false> udp;  // map for the motor controller (include/travd/travd_udp.h)
+  Switchable<StatusServerConfig, true> status;  // diagnostics socket
 };
 
 // The per-frame method's part of the config (pipeline/frame_steps.hpp).
@@ -196,10 +151,5 @@ std::string to_toml(const TravdConfig& config);
 
 // Every accepted key as "table.key", in file order (for documentation checks).
 std::vector<std::string> config_keys();
-
-// The rotation a signed axis permutation such as "z,-x,-y" describes: column i
-// is the camera-frame direction of the sensor's axis i. Throws InputError
-// (file() = what) unless it names each of x, y, z exactly once.
-Eigen::Matrix3d rotation_from_axes(const std::string& axes, const std::string& what);
 
 }  // namespace travd

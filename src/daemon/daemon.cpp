@@ -34,47 +34,10 @@ namespace {
 // The CAN controller's state (netlink) is queried at most this often.
 constexpr std::int64_t kControllerQueryPeriodNs = 5'000'000'000;
 
-CanImuConfig can_config(const TravdConfig& config) {
-  CanImuConfig c;
-  c.interface_name = config.can.interface;
-  c.xsens.acceleration_id = static_cast<std::uint32_t>(config.can.acceleration_id);
-  c.xsens.quaternion_id = static_cast<std::uint32_t>(config.can.quaternion_id);
-  c.xsens.sample_time_id = static_cast<std::uint32_t>(config.can.sample_time_id);
-  c.xsens.status_word_id = static_cast<std::uint32_t>(config.can.status_word_id);
-  c.xsens.acceleration_mps2_per_lsb = config.can.acceleration_mps2_per_lsb;
-  c.xsens.quaternion_per_lsb = config.can.quaternion_per_lsb;
-  c.gravity.imu_to_camera_rotation = rotation_from_axes(config.can.imu_axes_in_camera, "can.imu_axes_in_camera");
-  c.gravity.stale_after_s = config.can.stale_after_s;
-  c.gravity.acceleration_time_constant_s = config.can.acceleration_time_constant_s;
-  c.gravity.require_filter_valid = config.can.require_filter_valid;
-  return c;
-}
-
-std::unique_ptr<ShmMapWriter> make_shm(const ShmConfig& c) {
-  if (!c.enabled) return nullptr;
-  ShmWriterOptions options;
-  options.mode = static_cast<mode_t>(c.mode);
-  return std::make_unique<ShmMapWriter>(c.name, c.width_cells, c.height_cells, options);
-}
-
-std::unique_ptr<udp::UdpMapSender> make_udp(const UdpConfig& c) {
-  if (!c.enabled) return nullptr;
-  udp::UdpSenderConfig u;
-  u.host = c.host;
-  u.port = static_cast<std::uint16_t>(c.port);
-  u.decimation = static_cast<std::uint32_t>(c.decimation);
-  u.window_width_cells = static_cast<std::uint16_t>(c.width_cells);
-  u.window_height_cells = static_cast<std::uint16_t>(c.height_cells);
-  return std::make_unique<udp::UdpMapSender>(u);
-}
-
-std::unique_ptr<StatusServer> make_status_server(const StatusConfig& c) {
-  if (!c.enabled) return nullptr;
-  StatusServerConfig s;
-  s.socket_path = c.socket_path;
-  s.socket_mode = static_cast<unsigned>(c.socket_mode);
-  s.max_clients = c.max_clients;
-  return std::make_unique<StatusServer>(s);
+// An output the config enables, built from its own config struct; else none.
+template <typename Output, typename Config, bool kOn>
+std::unique_ptr<Output> make_enabled(const Switchable<Config, kOn>& config) {
+  return config.enabled ? std::make_unique<Output>(static_cast<const Config&>(config)) : nullptr;
 }
 
 std::vector<rt::ThreadRequest> thread_requests(const ThreadsConfig& t) {
@@ -170,7 +133,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
     : config(c),
       config_text(std::move(text)),
       source(depth_source ? std::move(depth_source) : checked_source(c)),
-      can(c.daemon.gravity == GravitySourceKind::kImu ? std::make_unique<CanImuReader>(can_config(c)) : nullptr),
+      can(c.daemon.gravity == GravitySourceKind::kImu ? std::make_unique<CanImuReader>(c.can) : nullptr),
       pose_source(pose::make_pose_source(c.pose, source->intrinsics(), c.odometry)),
       pipeline(static_cast<std::size_t>(c.daemon.frame_pool_slots), source->intrinsics(),
                max_columns_per_frame(c.normals, c.grid),
@@ -181,10 +144,11 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
       normals(c.normals, source->intrinsics()),
       label(engine_config(c), source->intrinsics(), *pose_source,
             c.pose.source == pose::PoseSourceKind::kNone ? c.pose.mount.camera_z_m : 0.0),
-      fuse(c.fuse, c.grid.cell_m, make_shm(c.shm), make_udp(c.udp), snapshot_window(c).first,
-           snapshot_window(c).second, DegradedInputs{source.get(), can.get(), c.daemon.input_stale_s, c.can.stale_after_s}),
+      fuse(c.fuse, c.grid.cell_m, make_enabled<ShmMapWriter>(c.shm), make_enabled<udp::UdpMapSender>(c.udp),
+           snapshot_window(c).first, snapshot_window(c).second,
+           DegradedInputs{source.get(), can.get(), c.daemon.input_stale_s, c.can.gravity.stale_after_s}),
       placement(thread_requests(c.threads)),
-      status_server(make_status_server(c.status)),
+      status_server(make_enabled<StatusServer>(c.status)),
       latest_map(fuse.summary.latest()) {}
 
 // ------------------------------------------------------------ housekeeping
@@ -270,7 +234,7 @@ void Daemon::Impl::log_changes(const MapSummary& latest) {
     const std::uint64_t errors = imu.socket.read_errors + imu.error_frames.error_frames;
     if (errors > logged_can_errors && logged_can_errors == 0) {
       std::fprintf(stderr, "travd: can: %s: %llu read errors (last errno %d), %llu error frames; counting\n",
-                   config.can.interface.c_str(), static_cast<unsigned long long>(imu.socket.read_errors),
+                   config.can.interface_name.c_str(), static_cast<unsigned long long>(imu.socket.read_errors),
                    imu.socket.last_errno, static_cast<unsigned long long>(imu.error_frames.error_frames));
     }
     logged_can_errors = errors;

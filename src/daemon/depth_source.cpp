@@ -46,29 +46,6 @@ const char* to_string(kinect::KinectFault fault) {
   return "?";
 }
 
-Intrinsics ir_intrinsics(const KinectConfig& config) {
-  Intrinsics k = kinect::ir_intrinsics_default();
-  k.fx_px = config.fx_px;
-  k.fy_px = config.fy_px;
-  k.cx_px = config.cx_px;
-  k.cy_px = config.cy_px;
-  return k;
-}
-
-kinect::KinectSourceConfig kinect_config(const TravdConfig& config) {
-  kinect::KinectSourceConfig k;
-  k.device_index = config.kinect.device_index;
-  // The LUT cuts at the normals' range so out-of-range depths never reach them.
-  k.min_depth_m = config.normals.min_depth_m;
-  k.max_depth_m = config.normals.max_depth_m;
-  k.initial_backoff_s = config.kinect.initial_backoff_s;
-  k.max_backoff_s = config.kinect.max_backoff_s;
-  k.stall_timeout_s = config.kinect.stall_timeout_s;
-  k.accel_period_s = config.kinect.accel_period_s;
-  k.intrinsics = ir_intrinsics(config.kinect);
-  return k;
-}
-
 }  // namespace
 
 // ------------------------------------------------------------ replay
@@ -148,8 +125,8 @@ nlohmann::json ReplayDepthSource::status() const {
 // ------------------------------------------------------------ kinect
 
 KinectDepthSource::KinectDepthSource(const TravdConfig& config)
-    : source_(kinect_config(config)),
-      accel_to_camera_(rotation_from_axes(config.kinect.accel_axes_in_camera, "kinect.accel_axes_in_camera")) {
+    // The depth table cuts at the normals' range so out-of-range depths never reach them.
+    : source_(config.kinect, {config.normals.min_depth_m, config.normals.max_depth_m}) {
   source_.set_frame_listener(&KinectDepthSource::on_frame, this);
 }
 
@@ -173,7 +150,7 @@ NextResult KinectDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
   slot.arrival_time_ns = slot.capture_time_ns;
   // The accelerometer reads specific force (+g up at rest); gravity is its opposite.
   if (frame.accel_valid) {
-    slot.gravity_cam = kinect::gravity_cam_from_accel(accel_to_camera_, frame.accel_mps2);
+    slot.gravity_cam = kinect::gravity_cam_from_accel(source_.config().accel_axes_in_camera, frame.accel_mps2);
   } else {
     slot.gravity_cam.reset();
   }

@@ -110,7 +110,6 @@ class KinectDepthSource final : public DepthSource {
   static void on_frame(void* self) noexcept;
 
   kinect::KinectSource source_;
-  Eigen::Matrix3d accel_to_camera_;
   rt::Doorbell frame_ready_;
 };
 

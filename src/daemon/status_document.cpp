@@ -241,7 +241,7 @@ nlohmann::json build_status(const StatusInputs& in) {
   if (in.can != nullptr) {
     const CanImuStatus imu = in.can->status(CanImuReader::monotonic_now_s());
     gravity["imu"] = imu_gravity_json(imu);
-    doc["can"] = can_json(c.can.interface, imu, in.can_controller);
+    doc["can"] = can_json(c.can.interface_name, imu, in.can_controller);
   }
   doc["gravity"] = gravity;
   doc["pose"] = pose_json(in.pose_source);

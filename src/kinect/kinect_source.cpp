@@ -59,10 +59,10 @@ class SpscIndexRing {
 
 bool positive_finite(double value) { return value > 0.0 && std::isfinite(value); }
 
-void check_config(const KinectSourceConfig& c) {
+void check_config(const KinectSourceConfig& c, const DepthRange& range) {
   if (c.device_index < 0) throw std::invalid_argument("KinectSourceConfig: device_index must be >= 0");
-  if (!(c.min_depth_m >= 0.0) || !(c.min_depth_m < c.max_depth_m) || !std::isfinite(c.max_depth_m)) {
-    throw std::invalid_argument("KinectSourceConfig: need 0 <= min_depth_m < max_depth_m (finite)");
+  if (!(range.min_m >= 0.0) || !(range.min_m < range.max_m) || !std::isfinite(range.max_m)) {
+    throw std::invalid_argument("KinectSource: need a depth range 0 <= min_m < max_m (finite)");
   }
   if (!positive_finite(c.initial_backoff_s) || !positive_finite(c.max_backoff_s) ||
       c.initial_backoff_s > c.max_backoff_s) {
@@ -84,9 +84,9 @@ struct KinectSource::Impl {
     KinectFrame frame;
   };
 
-  explicit Impl(const KinectSourceConfig& c)
+  Impl(const KinectSourceConfig& c, const DepthRange& range)
       : config(c),
-        table(make_depth_table(c.min_depth_m, c.max_depth_m)),
+        table(make_depth_table(range.min_m, range.max_m)),
         slots(static_cast<std::size_t>(c.pool_size)),
         raw_buffer(kPixelCount, 0),
         free_slots(static_cast<std::size_t>(c.pool_size)),
@@ -276,9 +276,9 @@ struct KinectSource::Impl {
   std::atomic<double> published_backoff_s{0.0};
 };
 
-KinectSource::KinectSource(const KinectSourceConfig& config) {
-  check_config(config);
-  impl_ = std::make_unique<Impl>(config);
+KinectSource::KinectSource(const KinectSourceConfig& config, const DepthRange& range) {
+  check_config(config, range);
+  impl_ = std::make_unique<Impl>(config, range);
 }
 
 KinectSource::~KinectSource() { stop(); }

@@ -41,16 +41,17 @@
 
 #include <Eigen/Core>
 
+#include "core/axis_permutation.hpp"
 #include "core/types.hpp"
 #include "kinect/kinect_calibration.hpp"
 
 namespace travd::kinect {
 
+// The [kinect] table of the config file is this struct (src/config): its keys
+// are the members below, and the IR intrinsics' fx_px, fy_px, cx_px, cy_px.
+// events_timeout_s, pool_size and the intrinsics' size are not config keys.
 struct KinectSourceConfig {
   int device_index = 0;
-  // Depths outside this range become 0 in the lookup table.
-  double min_depth_m = 0.4;
-  double max_depth_m = 8.0;
   double initial_backoff_s = 0.5;
   double max_backoff_s = 8.0;
   // Longest wait inside one freenect_process_events_timeout: bounds how long
@@ -65,6 +66,19 @@ struct KinectSourceConfig {
   // The depth image's pinhole model (kinect/kinect_calibration.hpp); the
   // source only hands it on, every stage then uses it.
   Intrinsics intrinsics = ir_intrinsics_default();
+  // Rotation taking accelerometer-axis vectors into the camera optical frame
+  // (column i: camera direction of accelerometer axis i; the config writes it
+  // as a signed permutation, core/axis_permutation.hpp). Like intrinsics the
+  // source only hands it on: KinectFrame::accel_mps2 stays in sensor axes.
+  Eigen::Matrix3d accel_axes_in_camera = rotation_from_axes(kAccelAxesInCamera, "kinect::kAccelAxesInCamera");
+};
+
+// The metric range the 11-bit depth table keeps; depths outside become 0.
+// Not a [kinect] key: the daemon passes the normals' range ([normals]
+// min_depth_m, max_depth_m), so out-of-range depths never reach them.
+struct DepthRange {
+  double min_m = 0.4;
+  double max_m = 8.0;
 };
 
 enum class KinectState : std::uint8_t { kStopped, kConnecting, kStreaming, kDisconnected };
@@ -104,10 +118,10 @@ class KinectSource {
   static constexpr int kWidthPx = 640;
   static constexpr int kHeightPx = 480;
 
-  // Allocates the pool and builds the depth table. Throws
+  // Allocates the pool and builds the depth table over range. Throws
   // std::invalid_argument for a config out of range (positive finite
   // durations, initial <= max back-off, 0 <= min < max depth, pool_size >= 2).
-  explicit KinectSource(const KinectSourceConfig& config);
+  explicit KinectSource(const KinectSourceConfig& config, const DepthRange& range = {});
   ~KinectSource();  // stop()s
   KinectSource(const KinectSource&) = delete;
   KinectSource& operator=(const KinectSource&) = delete;

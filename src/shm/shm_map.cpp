@@ -66,9 +66,13 @@ travd_shm_header fixed_header(std::size_t size_bytes, int width_cells, int heigh
 
 }  // namespace
 
-ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_cells,
-                           const ShmWriterOptions& options)
-    : name_(name), width_cells_(width_cells), height_cells_(height_cells), options_(options) {
+ShmMapWriter::ShmMapWriter(const ShmWriterConfig& config)
+    : name_(config.name),
+      width_cells_(config.width_cells),
+      height_cells_(config.height_cells),
+      unlink_on_destroy_(config.unlink_on_destroy) {
+  const int width_cells = width_cells_;
+  const int height_cells = height_cells_;
   if (name_.size() < 2 || name_[0] != '/' || name_.find('/', 1) != std::string::npos) {
     throw InputError(name_, "shared memory name must be '/' followed by a name without '/'");
   }
@@ -83,7 +87,7 @@ ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_
   // A segment left by an earlier daemon is replaced, never resized in place:
   // shrinking a segment that a reader maps would kill the reader with SIGBUS.
   if (shm_unlink(name_.c_str()) != 0 && errno != ENOENT) throw_errno(name_, "shm_unlink (old segment)", errno);
-  fd_ = shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, options_.mode);
+  fd_ = shm_open(name_.c_str(), O_RDWR | O_CREAT | O_EXCL, config.mode);
   if (fd_ < 0) throw_errno(name_, "shm_open", errno);
   auto fail = [&](const char* call) {
     const int error_number = errno;
@@ -93,7 +97,7 @@ ShmMapWriter::ShmMapWriter(const std::string& name, int width_cells, int height_
     throw_errno(name_, call, error_number);
   };
   // shm_open applied the umask; the configured mode is what readers rely on.
-  if (fchmod(fd_, options_.mode) != 0) fail("fchmod");
+  if (fchmod(fd_, config.mode) != 0) fail("fchmod");
   if (ftruncate(fd_, static_cast<off_t>(size_bytes_)) != 0) fail("ftruncate");
   // tmpfs allocates pages on first touch; a full /dev/shm would then kill the
   // daemon with SIGBUS in publish(). Reserving them now turns that into a
@@ -129,7 +133,7 @@ ShmMapWriter::~ShmMapWriter() {
              last_degraded_bits_ | TRAVD_SHM_DEGRADED_WRITER_STOPPED);
   end_write();
   munmap(base_, size_bytes_);
-  if (options_.unlink_on_destroy) {
+  if (unlink_on_destroy_) {
     // Only our own segment: a newer daemon may have replaced the name.
     struct stat ours {}, named {};
     const int named_fd = shm_open(name_.c_str(), O_RDONLY, 0);

@@ -50,7 +50,14 @@ struct RobotPose {
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 };
 
-struct ShmWriterOptions {
+// The [shm] table of the config file is this struct (src/config), keys by
+// member name except unlink_on_destroy (not a key); [shm] enabled is the
+// daemon's (whether it builds a writer).
+struct ShmWriterConfig {
+  std::string name = "/travd_map";  // shm_open name
+  // The window, centred on the camera.
+  int width_cells = 200;
+  int height_cells = 200;
   // Permission bits of the segment: 0640 lets a controller in the daemon's
   // group read it while nobody else can.
   mode_t mode = 0640;
@@ -59,7 +66,9 @@ struct ShmWriterOptions {
 
 class ShmMapWriter {
  public:
-  ShmMapWriter(const std::string& name, int width_cells, int height_cells, const ShmWriterOptions& options = {});
+  explicit ShmMapWriter(const ShmWriterConfig& config);
+  ShmMapWriter(const std::string& name, int width_cells, int height_cells)
+      : ShmMapWriter(ShmWriterConfig{name, width_cells, height_cells}) {}
   ~ShmMapWriter();
   ShmMapWriter(const ShmMapWriter&) = delete;
   ShmMapWriter& operator=(const ShmMapWriter&) = delete;
@@ -83,7 +92,7 @@ class ShmMapWriter {
   std::string name_;
   int width_cells_;
   int height_cells_;
-  ShmWriterOptions options_;
+  bool unlink_on_destroy_;
   std::size_t size_bytes_ = 0;
   int fd_ = -1;
   void* base_ = nullptr;

@@ -87,6 +87,9 @@ struct CellStateSnapshot {
   nlohmann::json extra = nlohmann::json::object();  // e.g. cell_m, origin_x_m
 };
 
+// The [status] table of the config file is this struct (src/config):
+// socket_path, socket_mode, max_clients; the members after them are not
+// config keys, and [status] enabled is the daemon's (whether it serves).
 struct StatusServerConfig {
   std::string socket_path = "/run/travd/status.sock";
   unsigned socket_mode = 0660;  // permission bits applied to the socket file

@@ -37,8 +37,8 @@ const UdpSenderConfig& checked(const UdpSenderConfig& config) {
   };
   if (config.decimation == 0) fail("udp decimation must be at least 1");
   if (config.port == 0) fail("udp port must be 1..65535");
-  if (config.window_width_cells == 0 || config.window_height_cells == 0) fail("udp map window must not be empty");
-  if (chunks_for(config.window_width_cells, config.window_height_cells) > std::numeric_limits<std::uint16_t>::max()) {
+  if (config.width_cells == 0 || config.height_cells == 0) fail("udp map window must not be empty");
+  if (chunks_for(config.width_cells, config.height_cells) > std::numeric_limits<std::uint16_t>::max()) {
     fail("udp map window needs more than 65535 datagrams");
   }
   return config;
@@ -49,7 +49,7 @@ const UdpSenderConfig& checked(const UdpSenderConfig& config) {
 UdpMapSender::UdpMapSender(const UdpSenderConfig& config)
     : destination_(describe_destination(checked(config).host, config.port)),
       decimation_(config.decimation),
-      encoder_(config.window_width_cells, config.window_height_cells, random_stream_id()) {
+      encoder_(config.width_cells, config.height_cells, random_stream_id()) {
   auto fail = [this](const std::string& message) {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;

@@ -47,13 +47,16 @@ struct UdpSenderCounters {
   int last_errno = 0;  // of the last failed send, 0 if none
 };
 
+// The [udp] table of the config file is this struct (src/config), keys by
+// member name; [udp] enabled is the daemon's (whether it builds a sender).
 struct UdpSenderConfig {
-  std::string host;  // numeric IPv4 or IPv6 address (no DNS at start-up)
-  std::uint16_t port = 0;
+  std::string host = "127.0.0.1";  // numeric IPv4 or IPv6 address (no DNS at start-up)
+  std::uint16_t port = 47200;
   // Send every decimation-th update, starting with the first.
   std::uint32_t decimation = 1;
-  std::uint16_t window_width_cells = 200;
-  std::uint16_t window_height_cells = 200;
+  // The window, centred on the camera.
+  std::uint16_t width_cells = 200;
+  std::uint16_t height_cells = 200;
 };
 
 class UdpMapSender {

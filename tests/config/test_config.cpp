@@ -248,9 +248,9 @@ TEST_CASE("daemon tables: values, choices, octal modes and hex ids", "[config]")
   CHECK(c.threads.normals_cpu == 1);
   CHECK(c.threads.normals_fifo_priority == 50);
   CHECK(c.threads.label_cpu == -1);
-  CHECK(c.can.interface == "vcan0");
-  CHECK(c.can.quaternion_id == 0x22);
-  CHECK(c.can.imu_axes_in_camera == "z,-x,-y");
+  CHECK(c.can.interface_name == "vcan0");
+  CHECK(c.can.xsens.quaternion_id == 0x22);
+  CHECK(c.can.gravity.imu_to_camera_rotation == travd::rotation_from_axes("z,-x,-y", "k"));
   CHECK(c.pose.source == travd::pose::PoseSourceKind::kUdp);
   CHECK(c.pose.udp_port == 5000);
   CHECK(c.pose.mount.camera_z_m == 0.4);

@@ -94,7 +94,7 @@ TEST_CASE("KinectSource refuses configs out of range", "[unit]") {
   CHECK_THROWS_AS(KinectSource(bad([](auto& c) { c.initial_backoff_s = 0.0; })), std::invalid_argument);
   CHECK_THROWS_AS(KinectSource(bad([](auto& c) { c.initial_backoff_s = 10.0; })), std::invalid_argument);
   CHECK_THROWS_AS(KinectSource(bad([](auto& c) { c.pool_size = 1; })), std::invalid_argument);
-  CHECK_THROWS_AS(KinectSource(bad([](auto& c) { c.min_depth_m = 9.0; })), std::invalid_argument);
+  CHECK_THROWS_AS(KinectSource(KinectSourceConfig{}, {9.0, 8.0}), std::invalid_argument);
   CHECK_THROWS_AS(KinectSource(bad([](auto& c) { c.events_timeout_s = std::nan(""); })), std::invalid_argument);
 }
 

@@ -177,7 +177,7 @@ TEST_CASE("the destructor marks the map stopped and unlinks on request", "[shm]"
   const std::string kept = unique_shm_name("kept");
   const std::string removed = unique_shm_name("removed");
   {
-    ShmMapWriter keep(kept, 2, 2, {0640, false});
+    ShmMapWriter keep({kept, 2, 2, 0640, false});
     ShmMapWriter remove(removed, 2, 2);
   }
   CHECK_FALSE(segment_exists(removed));
@@ -193,7 +193,7 @@ TEST_CASE("the destructor marks the map stopped and unlinks on request", "[shm]"
 TEST_CASE("a restarted writer replaces a segment left under its name", "[shm]") {
   const std::string name = unique_shm_name("restart");
   {
-    ShmMapWriter old_writer(name, 2, 2, {0640, false});
+    ShmMapWriter old_writer({name, 2, 2, 0640, false});
   }
   ShmReader stale(name);
   ShmMapWriter writer(name, 6, 6);
@@ -222,8 +222,8 @@ TEST_CASE("a replaced writer's destructor leaves the new segment alone", "[shm]"
 TEST_CASE("the segment gets exactly the configured mode whatever the umask", "[shm]") {
   const mode_t old_umask = umask(077);
   const std::string name = unique_shm_name("mode");
-  ShmMapWriter writer(name, 2, 2, {0640, true});
-  ShmMapWriter other(name + "b", 2, 2, {0604, true});
+  ShmMapWriter writer({name, 2, 2, 0640, true});
+  ShmMapWriter other({name + "b", 2, 2, 0604, true});
   umask(old_umask);
   struct stat info {};
   REQUIRE(stat(("/dev/shm" + name).c_str(), &info) == 0);
@@ -251,7 +251,7 @@ TEST_CASE("a segment another user owns cannot be taken over", "[shm]") {
   if (geteuid() != 0) {
     WARN("not root: the cross-user permission case cannot be set up; checking only a read-denied open");
     const std::string name = unique_shm_name("denied");
-    ShmMapWriter writer(name, 2, 2, {0200, true});
+    ShmMapWriter writer({name, 2, 2, 0200, true});
     CHECK(shm_open(name.c_str(), O_RDONLY, 0) == -1);
     CHECK(errno == EACCES);
     return;
@@ -264,7 +264,7 @@ TEST_CASE("a segment another user owns cannot be taken over", "[shm]") {
     int status = 3;
     if (setgid(65534) == 0 && setuid(65534) == 0) {
       try {
-        ShmMapWriter intruder(name, 2, 2, {0640, false});
+        ShmMapWriter intruder({name, 2, 2, 0640, false});
         status = 1;
       } catch (const InputError& error) {
         const std::string what = error.what();

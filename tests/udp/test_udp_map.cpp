@@ -323,8 +323,8 @@ TEST_CASE("loopback: a published map arrives complete and equal to the window", 
   travd::udp::UdpSenderConfig config;
   config.host = "127.0.0.1";
   config.port = receiver.port;
-  config.window_width_cells = 120;  // 10800 cells = 31 datagrams, well inside any receive buffer
-  config.window_height_cells = 90;
+  config.width_cells = 120;  // 10800 cells = 31 datagrams, well inside any receive buffer
+  config.height_cells = 90;
   travd::udp::UdpMapSender sender(config);
   REQUIRE(sender.datagrams_per_update() == 31);
 
@@ -359,8 +359,8 @@ TEST_CASE("decimation 3 sends the first of every three updates", "[udp]") {
   config.host = "127.0.0.1";
   config.port = receiver.port;
   config.decimation = 3;
-  config.window_width_cells = 20;
-  config.window_height_cells = 20;
+  config.width_cells = 20;
+  config.height_cells = 20;
   travd::udp::UdpMapSender sender(config);
   int sent = 0;
   for (std::uint64_t sequence = 0; sequence < 9; ++sequence) {
@@ -386,8 +386,8 @@ TEST_CASE("a refused destination is counted, never blocks and never throws", "[u
   travd::udp::UdpSenderConfig config;
   config.host = "127.0.0.1";
   config.port = closed_port;
-  config.window_width_cells = 10;
-  config.window_height_cells = 10;
+  config.width_cells = 10;
+  config.height_cells = 10;
   travd::udp::UdpMapSender sender(config);
   const auto start = std::chrono::steady_clock::now();
   (void)sender.publish(map, Eigen::Vector2d::Zero(), 0, 0, 0);
