@@ -137,8 +137,7 @@ const std::array kFields = {
           "streaming without a depth frame for this long counts as a lost device"},
     Field{TRAVD_CONFIG_KEY(kinect, accel_period_s), open_closed(0.0, 60.0), "s", "accelerometer read interval"},
     Field{TRAVD_CONFIG_KEY(kinect, accel_axes_in_camera), {}, "",
-          "camera-frame direction of accelerometer axes x,y,z (signed permutation; a real Kinect v1: -x,-y,z)",
-},
+          "camera-frame direction of accelerometer axes x,y,z (signed permutation; a real Kinect v1: -x,-y,z)"},
     Field{TRAVD_CONFIG_SUBKEY(kinect, intrinsics, fx_px), closed(100.0, 2000.0), "px", "IR depth camera focal length x (640x480)"},
     Field{TRAVD_CONFIG_SUBKEY(kinect, intrinsics, fy_px), closed(100.0, 2000.0), "px", "IR depth camera focal length y (640x480)"},
     Field{TRAVD_CONFIG_SUBKEY(kinect, intrinsics, cx_px), closed(0.0, 639.0), "px", "IR depth camera principal point x"},
@@ -175,11 +174,11 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_SUBKEY(pose, mount, camera_z_m), closed(-10.0, 10.0), "m", "camera centre in the base frame, up"},
     Field{TRAVD_CONFIG_SUBKEY(pose, mount, camera_yaw_deg), closed(-180.0, 180.0), "deg",
           "heading of the camera's horizontal forward relative to base x"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_pitch_down_min_deg), closed(-90.0, 90.0), "deg",
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount_limits, camera_pitch_down_min_deg), closed(-90.0, 90.0), "deg",
           "least pitch below the horizon the mount allows; gravity implying less is not used"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_pitch_down_max_deg), closed(-90.0, 90.0), "deg",
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount_limits, camera_pitch_down_max_deg), closed(-90.0, 90.0), "deg",
           "greatest pitch below the horizon the mount allows"},
-    Field{TRAVD_CONFIG_KEY(pose, camera_roll_max_deg), closed(0.0, 180.0), "deg",
+    Field{TRAVD_CONFIG_SUBKEY(pose, mount_limits, camera_roll_max_deg), closed(0.0, 180.0), "deg",
           "greatest roll about the optical axis the mount allows (upside down = 180)"},
     // [odometry]: the depth odometry (pose.source = "icp" / "icp+udp"; odometry/odometry_config.hpp)
     Field{TRAVD_CONFIG_KEY(odometry, finest_stride_px), closed(1, 32), "px", "pixel stride of the finest coarse-to-fine level"},
@@ -272,10 +271,11 @@ const std::array kRelations = {
              }},
     Relation{{"pose.camera_pitch_down_min_deg", "pose.camera_pitch_down_max_deg"},
              [](const TravdConfig& c) -> std::string {
-               if (c.pose.camera_pitch_down_min_deg < c.pose.camera_pitch_down_max_deg) return {};
-               return "pose.camera_pitch_down_min_deg (" + format_number(c.pose.camera_pitch_down_min_deg) +
-                      " deg) must be < pose.camera_pitch_down_max_deg (" +
-                      format_number(c.pose.camera_pitch_down_max_deg) + " deg)";
+               const pose::MountLimits& m = c.pose.mount_limits;
+               if (m.camera_pitch_down_min_deg < m.camera_pitch_down_max_deg) return {};
+               return "pose.camera_pitch_down_min_deg (" + format_number(m.camera_pitch_down_min_deg) +
+                      " deg) must be < pose.camera_pitch_down_max_deg (" + format_number(m.camera_pitch_down_max_deg) +
+                      " deg)";
              }},
     Relation{{"odometry.min_inlier_share", "odometry.keyframe_min_inlier_share"},
              [](const TravdConfig& c) -> std::string {

@@ -64,7 +64,8 @@ std::optional<std::string> axes_from_rotation(const Eigen::Matrix3d& rotation) {
     text += static_cast<char>('x' + *axis);
   }
   Eigen::Matrix3d check;
-  if (!parse_axis_permutation(text, check).empty() || check != rotation) return std::nullopt;  // repeated axis, reflection
+  // A repeated axis or a reflection has text, but not text the parser takes.
+  if (!parse_axis_permutation(text, check).empty() || check != rotation) return std::nullopt;
   return text;
 }
 

@@ -71,10 +71,6 @@ std::pair<int, int> snapshot_window(const TravdConfig& c) {
   return {200, 200};
 }
 
-MountLimits mount_limits(const pose::PoseConfig& p) {
-  return {p.camera_pitch_down_min_deg, p.camera_pitch_down_max_deg, p.camera_roll_max_deg};
-}
-
 }  // namespace
 
 // ------------------------------------------------------------ state
@@ -140,7 +136,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
                c.replay.pacing == ReplayPacing::kFast && c.daemon.source == DepthSourceKind::kReplay
                    ? QueuePolicy::kEvery
                    : QueuePolicy::kNewest),
-      acquire(*source, can.get(), c.daemon.gravity_fallback == GravityFallback::kKinect, mount_limits(c.pose)),
+      acquire(*source, can.get(), c.daemon.gravity_fallback == GravityFallback::kKinect, c.pose.mount_limits),
       normals(c.normals, source->intrinsics()),
       label(engine_config(c), source->intrinsics(), *pose_source,
             c.pose.source == pose::PoseSourceKind::kNone ? c.pose.mount.camera_z_m : 0.0),
@@ -165,7 +161,7 @@ nlohmann::json Daemon::Impl::build_status() {
   }
   const char* state = stopped ? "stopping" : (pipeline.first_map_published.load() ? "running" : "starting");
   return daemon::build_status(StatusInputs{config, pipeline, *source, can.get(), controller_cache, *pose_source, placement,
-                                   fuse, latest_map, latest_gravity, mount_limits(config.pose), now_ns,
+                                   fuse, latest_map, latest_gravity, config.pose.mount_limits, now_ns,
                                    static_cast<double>(now_ns - started_ns) * 1e-9, state, rate_hz});
 }
 
@@ -217,15 +213,15 @@ void Daemon::Impl::log_changes(const MapSummary& latest) {
     if (verdict == GravityVerdict::kPlausible) {
       std::fprintf(stderr, "travd: gravity: plausible again for the mount\n");
     } else {
-      const MountLimits limits = mount_limits(config.pose);
+      const MountLimits limits = config.pose.mount_limits;
       std::fprintf(stderr,
                    "travd: gravity: (%.2f, %.2f, %.2f) m/s^2 from %s implies the camera %s (pitched %.1f deg down, "
                    "rolled %.1f deg; the mount allows %.0f..%.0f deg down, roll <= %.0f deg): not used, map flagged "
                    "pose_unreliable; check the axes_in_camera keys\n",
                    g.gravity_cam.x(), g.gravity_cam.y(), g.gravity_cam.z(),
                    gravity_origin_name(g.origin, source->name()).c_str(), to_string(verdict),
-                   g.check.tilt.pitch_down_deg, g.check.tilt.roll_deg, limits.pitch_down_min_deg,
-                   limits.pitch_down_max_deg, limits.roll_max_deg);
+                   g.check.tilt.pitch_down_deg, g.check.tilt.roll_deg, limits.camera_pitch_down_min_deg,
+                   limits.camera_pitch_down_max_deg, limits.camera_roll_max_deg);
     }
     logged_gravity_verdict = verdict;
   }

@@ -53,10 +53,10 @@ GravityCheck check_gravity_against_mount(const Eigen::Vector3d& gravity_cam, con
   check.tilt = camera_tilt_from_gravity(gravity_cam);
   if (!std::isfinite(check.tilt.pitch_down_deg) || !std::isfinite(check.tilt.roll_deg)) return check;
   const double roll = std::abs(check.tilt.roll_deg);
-  if (roll > limits.roll_max_deg) {
+  if (roll > limits.camera_roll_max_deg) {
     check.verdict = roll > 90.0 ? GravityVerdict::kUpsideDown : GravityVerdict::kRollOutOfRange;
-  } else if (check.tilt.pitch_down_deg < limits.pitch_down_min_deg ||
-             check.tilt.pitch_down_deg > limits.pitch_down_max_deg) {
+  } else if (check.tilt.pitch_down_deg < limits.camera_pitch_down_min_deg ||
+             check.tilt.pitch_down_deg > limits.camera_pitch_down_max_deg) {
     check.verdict = GravityVerdict::kPitchOutOfRange;
   } else {
     check.verdict = GravityVerdict::kPlausible;

@@ -17,6 +17,7 @@
 
 #include "acquire/xsens_can.hpp"
 #include "core/geometry.hpp"
+#include "pose/camera_pose.hpp"
 
 namespace travd::daemon {
 
@@ -41,15 +42,10 @@ GravityChoice choose_gravity(const GravityEstimate& imu, const std::optional<Eig
                              bool fallback_to_source) noexcept;
 
 // The plausibility guard: what attitude the mount allows the camera (the
-// [pose] camera_pitch_down_* / camera_roll_max_deg keys). A gravity estimate
-// outside it comes from a wrong axis mapping, a sensor fault or a robot on
-// its side; labelling with it would call the floor a wall (or a wall floor),
-// so the caller does not use it and flags the map instead.
-struct MountLimits {
-  double pitch_down_min_deg = -30.0;
-  double pitch_down_max_deg = 70.0;
-  double roll_max_deg = 45.0;
-};
+// [pose] camera_pitch_down_* / camera_roll_max_deg keys, pose/camera_pose.hpp).
+// Labelling with gravity outside it would call the floor a wall (or a wall
+// floor), so the caller does not use it and flags the map instead.
+using MountLimits = pose::MountLimits;
 
 enum class GravityVerdict : std::uint8_t {
   kPlausible,

@@ -234,9 +234,9 @@ nlohmann::json build_status(const StatusInputs& in) {
       {"stale", in.pipeline.gravity_stale_now.load(std::memory_order_relaxed)},
       {"in_use", gravity_in_use_json(in.gravity, in.source.name(), in.now_ns)},
       {"mount_limits",
-       {{"pitch_down_min_deg", in.mount_limits.pitch_down_min_deg},
-        {"pitch_down_max_deg", in.mount_limits.pitch_down_max_deg},
-        {"roll_max_deg", in.mount_limits.roll_max_deg}}},
+       {{"pitch_down_min_deg", in.mount_limits.camera_pitch_down_min_deg},
+        {"pitch_down_max_deg", in.mount_limits.camera_pitch_down_max_deg},
+        {"roll_max_deg", in.mount_limits.camera_roll_max_deg}}},
       {"implausible_frames", in.pipeline.counters.gravity_implausible.get()}};
   if (in.can != nullptr) {
     const CanImuStatus imu = in.can->status(CanImuReader::monotonic_now_s());

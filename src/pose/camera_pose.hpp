@@ -35,6 +35,17 @@ struct CameraMount {
   double camera_yaw_deg = 0.0;
 };
 
+// What attitude the mount allows the camera (core/geometry.hpp defines pitch
+// and roll): a gravity estimate implying a camera pitched outside [min, max]
+// below the horizon, or rolled by more than camera_roll_max_deg (upside down
+// is +-180), comes from a wrong axis mapping, a sensor fault or a robot on
+// its side, and is not used (daemon/gravity_choice.hpp).
+struct MountLimits {
+  double camera_pitch_down_min_deg = -30.0;
+  double camera_pitch_down_max_deg = 70.0;
+  double camera_roll_max_deg = 45.0;
+};
+
 // Heading of the rotated +x axis projected on the horizontal plane, radians
 // in (-pi, pi]; 0 when that axis is vertical.
 [[nodiscard]] double heading_rad(const Eigen::Quaterniond& orientation) noexcept;

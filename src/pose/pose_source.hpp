@@ -224,13 +224,9 @@ struct PoseConfig {
   // Where the camera sits on the base ("udp" uses all of it; "none" lifts
   // the map by camera_z_m so the floor is at z = 0; "replay" none of it).
   CameraMount mount;
-  // What the mount allows: a gravity estimate implying a camera pitched
-  // outside [min, max] below the horizon, or rolled by more than
-  // camera_roll_max_deg (upside down is +-180), is not used; the frame is
-  // flagged pose_unreliable (core/geometry.hpp defines pitch and roll).
-  double camera_pitch_down_min_deg = -30.0;
-  double camera_pitch_down_max_deg = 70.0;
-  double camera_roll_max_deg = 45.0;
+  // What the mount allows; gravity outside it is not used and the frame is
+  // flagged pose_unreliable.
+  MountLimits mount_limits;
 };
 
 // The UDP odometry source's part of the [pose] config.

@@ -71,18 +71,16 @@ ShmMapWriter::ShmMapWriter(const ShmWriterConfig& config)
       width_cells_(config.width_cells),
       height_cells_(config.height_cells),
       unlink_on_destroy_(config.unlink_on_destroy) {
-  const int width_cells = width_cells_;
-  const int height_cells = height_cells_;
   if (name_.size() < 2 || name_[0] != '/' || name_.find('/', 1) != std::string::npos) {
     throw InputError(name_, "shared memory name must be '/' followed by a name without '/'");
   }
   constexpr auto kMaxSide = static_cast<int>(TRAVD_SHM_MAX_SIDE_CELLS);
-  if (width_cells < 1 || height_cells < 1 || width_cells > kMaxSide || height_cells > kMaxSide) {
+  if (width_cells_ < 1 || height_cells_ < 1 || width_cells_ > kMaxSide || height_cells_ > kMaxSide) {
     throw InputError(name_, "window must be 1.." + std::to_string(kMaxSide) + " cells per side, got " +
-                                std::to_string(width_cells) + " x " + std::to_string(height_cells));
+                                std::to_string(width_cells_) + " x " + std::to_string(height_cells_));
   }
-  size_bytes_ = travd_shm_total_size(static_cast<std::uint32_t>(width_cells), static_cast<std::uint32_t>(height_cells));
-  staging_.assign(static_cast<std::size_t>(width_cells) * static_cast<std::size_t>(height_cells), 0);
+  size_bytes_ = travd_shm_total_size(static_cast<std::uint32_t>(width_cells_), static_cast<std::uint32_t>(height_cells_));
+  staging_.assign(static_cast<std::size_t>(width_cells_) * static_cast<std::size_t>(height_cells_), 0);
 
   // A segment left by an earlier daemon is replaced, never resized in place:
   // shrinking a segment that a reader maps would kill the reader with SIGBUS.
