@@ -24,8 +24,8 @@
 // transfer on the motor subdevice), converted by freenect_get_mks_accel. The
 // vector is the driver's, in the accelerometer's own axes, m/s^2 (specific
 // force: a resting sensor reads ~9.81 m/s^2 in magnitude); mapping it into the
-// camera optical frame is left to the caller (kinect_calibration.hpp gives a
-// real Kinect v1's axes).
+// camera optical frame is left to the caller, through the config's
+// accel_axes_in_camera (default: a real Kinect v1's axes, kinect_calibration.hpp).
 // accel_valid is false until a reading succeeded and while its magnitude is
 // outside [0.5 g, 1.5 g] (an all-zero state means "no reading yet").
 //
