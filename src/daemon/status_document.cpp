@@ -234,14 +234,14 @@ nlohmann::json build_status(const StatusInputs& in) {
       {"stale", in.pipeline.gravity_stale_now.load(std::memory_order_relaxed)},
       {"in_use", gravity_in_use_json(in.gravity, in.source.name(), in.now_ns)},
       {"mount_limits",
-       {{"pitch_down_min_deg", in.mount_limits.pitch_down_min_deg},
-        {"pitch_down_max_deg", in.mount_limits.pitch_down_max_deg},
-        {"roll_max_deg", in.mount_limits.roll_max_deg}}},
+       {{"pitch_down_min_deg", in.mount_limits.camera_pitch_down_min_deg},
+        {"pitch_down_max_deg", in.mount_limits.camera_pitch_down_max_deg},
+        {"roll_max_deg", in.mount_limits.camera_roll_max_deg}}},
       {"implausible_frames", in.pipeline.counters.gravity_implausible.get()}};
   if (in.can != nullptr) {
     const CanImuStatus imu = in.can->status(CanImuReader::monotonic_now_s());
     gravity["imu"] = imu_gravity_json(imu);
-    doc["can"] = can_json(c.can.interface, imu, in.can_controller);
+    doc["can"] = can_json(c.can.interface_name, imu, in.can_controller);
   }
   doc["gravity"] = gravity;
   doc["pose"] = pose_json(in.pose_source);
