@@ -1,6 +1,7 @@
 #include "odometry/point_to_plane.hpp"
 
 #include "core/cpu_features.hpp"
+#include "odometry/point_to_plane_kernel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -68,7 +69,41 @@ void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& mo
   const Eigen::Matrix3f rotation = keyframe_from_current.linear().cast<float>();
   const Eigen::Vector3f translation = keyframe_from_current.translation().cast<float>();
   if (path == PointToPlanePath::kSimd && cpu_has_avx2_fma()) {
-    odometry_detail::accumulate_avx2(samples, model, rotation, translation, limits, out);
+    odometry_detail::KernelInput in{};
+    in.px = samples.px.data();
+    in.py = samples.py.data();
+    in.pz = samples.pz.data();
+    in.nx = samples.nx.data();
+    in.ny = samples.ny.data();
+    in.nz = samples.nz.data();
+    in.count = samples.count;
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) in.rotation[a][b] = rotation(a, b);
+      in.translation[a] = translation(a);
+    }
+    const KeyframeModel::Projection projection = model.projection();
+    in.records = model.records();
+    in.fx = projection.fx;
+    in.fy = projection.fy;
+    in.cx = projection.cx;
+    in.cy = projection.cy;
+    in.width = projection.width;
+    in.height = projection.height;
+    in.max_distance_sq_m2 = limits.max_distance_sq_m2;
+    in.min_normal_cos = limits.min_normal_cos;
+    in.robust_scale_m = limits.robust_scale_m;
+    in.huber = limits.loss == RobustLoss::kHuber;
+    odometry_detail::KernelSums sums{};
+    odometry_detail::accumulate_avx2(in, sums);
+    int k = 0;
+    for (int a = 0; a < 6; ++a) {
+      out.jtwr(a) = sums.g[a];
+      for (int b = a; b < 6; ++b, ++k) out.jtwj(a, b) = out.jtwj(b, a) = sums.h[k];
+    }
+    out.weight_sum = sums.weight_sum;
+    out.residual_sq_sum = sums.residual_sq_sum;
+    out.range_sq_sum = sums.range_sq_sum;
+    out.inliers = static_cast<int>(sums.inliers);
     return;
   }
   // Float partial sums per block (~1e-5 relative error over 256 terms),

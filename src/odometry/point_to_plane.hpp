@@ -70,8 +70,6 @@ void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& mo
 
 namespace odometry_detail {
 // The AVX2 kernel (point_to_plane_avx2.cpp); same pairs, same sums up to rounding.
-void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const Eigen::Matrix3f& rotation,
-                     const Eigen::Vector3f& translation, const AssociationLimits& limits, PointToPlaneSums& out);
 }  // namespace odometry_detail
 
 }  // namespace travd

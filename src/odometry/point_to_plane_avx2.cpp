@@ -8,9 +8,9 @@
 // when cpu_has_avx2_fma() (core/cpu_features.hpp) says the CPU has both.
 #include <immintrin.h>
 
-#include <algorithm>
+#include <cstddef>
 
-#include "odometry/point_to_plane.hpp"
+#include "odometry/point_to_plane_kernel.hpp"
 
 namespace travd::odometry_detail {
 namespace {
@@ -29,40 +29,41 @@ __m256 gather(const float* records, __m256i base, int offset, __m256 mask) {
 
 }  // namespace
 
-void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const Eigen::Matrix3f& rotation,
-                     const Eigen::Vector3f& translation, const AssociationLimits& limits, PointToPlaneSums& out) {
-  const KeyframeModel::Projection proj = model.projection();
-  const float* records = model.records();
+void accumulate_avx2(const KernelInput& in, KernelSums& out) {
+  const float* records = in.records;
   __m256 r[3][3];
   for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) r[a][b] = _mm256_set1_ps(rotation(a, b));
-  const __m256 t0 = _mm256_set1_ps(translation.x()), t1 = _mm256_set1_ps(translation.y()),
-               t2 = _mm256_set1_ps(translation.z());
-  const __m256 fx = _mm256_set1_ps(proj.fx), fy = _mm256_set1_ps(proj.fy);
-  const __m256 cx = _mm256_set1_ps(proj.cx), cy = _mm256_set1_ps(proj.cy), half = _mm256_set1_ps(0.5f);
-  const __m256 width = _mm256_set1_ps(static_cast<float>(proj.width));
-  const __m256 height = _mm256_set1_ps(static_cast<float>(proj.height));
+    for (int b = 0; b < 3; ++b) r[a][b] = _mm256_set1_ps(in.rotation[a][b]);
+  const __m256 t0 = _mm256_set1_ps(in.translation[0]), t1 = _mm256_set1_ps(in.translation[1]),
+               t2 = _mm256_set1_ps(in.translation[2]);
+  const __m256 fx = _mm256_set1_ps(in.fx), fy = _mm256_set1_ps(in.fy);
+  const __m256 cx = _mm256_set1_ps(in.cx), cy = _mm256_set1_ps(in.cy), half = _mm256_set1_ps(0.5f);
+  const __m256 width = _mm256_set1_ps(static_cast<float>(in.width));
+  const __m256 height = _mm256_set1_ps(static_cast<float>(in.height));
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-  const __m256 max_d2 = _mm256_set1_ps(limits.max_distance_sq_m2), min_cos = _mm256_set1_ps(limits.min_normal_cos);
-  const __m256 scale = _mm256_set1_ps(limits.robust_scale_m), inv_scale = _mm256_set1_ps(1.0f / limits.robust_scale_m);
+  const __m256 max_d2 = _mm256_set1_ps(in.max_distance_sq_m2), min_cos = _mm256_set1_ps(in.min_normal_cos);
+  const __m256 scale = _mm256_set1_ps(in.robust_scale_m), inv_scale = _mm256_set1_ps(1.0f / in.robust_scale_m);
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
-  const bool huber = limits.loss == RobustLoss::kHuber;
+  const bool huber = in.huber;
   const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
 
-  double h[21] = {}, g[6] = {};
+  double* h = out.h;
+  double* g = out.g;
+  for (int k = 0; k < 21; ++k) h[k] = 0.0;
+  for (int k = 0; k < 6; ++k) g[k] = 0.0;
   double weight_sum = 0.0, residual_sq_sum = 0.0, range_sq_sum = 0.0, inliers = 0.0;
   constexpr std::size_t kBlock = 256;  // float partial sums, as in the scalar path
-  const std::size_t count = samples.count;
+  const std::size_t count = in.count;
   for (std::size_t begin = 0; begin < count; begin += kBlock) {
     __m256 ah[21], ag[6];
     for (__m256& v : ah) v = zero;
     for (__m256& v : ag) v = zero;
     __m256 aw = zero, ar2 = zero, aq = zero, an = zero;
-    const std::size_t end = std::min(count, begin + kBlock);
+    const std::size_t end = count < begin + kBlock ? count : begin + kBlock;
     for (std::size_t s = begin; s < end; s += 8) {  // reserve() pads the arrays to 8
       __m256 ok = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(end - s)), lanes));
-      const __m256 px = _mm256_loadu_ps(&samples.px[s]), py = _mm256_loadu_ps(&samples.py[s]),
-                   pz = _mm256_loadu_ps(&samples.pz[s]);
+      const __m256 px = _mm256_loadu_ps(in.px + s), py = _mm256_loadu_ps(in.py + s),
+                   pz = _mm256_loadu_ps(in.pz + s);
       const __m256 qx = _mm256_fmadd_ps(r[0][0], px, _mm256_fmadd_ps(r[0][1], py, _mm256_fmadd_ps(r[0][2], pz, t0)));
       const __m256 qy = _mm256_fmadd_ps(r[1][0], px, _mm256_fmadd_ps(r[1][1], py, _mm256_fmadd_ps(r[1][2], pz, t1)));
       const __m256 qz = _mm256_fmadd_ps(r[2][0], px, _mm256_fmadd_ps(r[2][1], py, _mm256_fmadd_ps(r[2][2], pz, t2)));
@@ -73,7 +74,7 @@ void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const
       ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(v, zero, _CMP_GE_OQ)));
       ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(u, width, _CMP_LT_OQ), _mm256_cmp_ps(v, height, _CMP_LT_OQ)));
       if (_mm256_movemask_ps(ok) == 0) continue;
-      const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(proj.width)),
+      const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(in.width)),
                                              _mm256_cvttps_epi32(u));
       const __m256i base = _mm256_and_si256(_mm256_mullo_epi32(index, _mm256_set1_epi32(6)), _mm256_castps_si256(ok));
       const __m256 mz = gather(records, base, 2, ok);
@@ -85,8 +86,8 @@ void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const
       ok = _mm256_and_ps(ok, _mm256_cmp_ps(d2, max_d2, _CMP_LE_OQ));
       const __m256 nx = gather(records, base, 3, ok), ny = gather(records, base, 4, ok),
                    nz = gather(records, base, 5, ok);
-      const __m256 cnx = _mm256_loadu_ps(&samples.nx[s]), cny = _mm256_loadu_ps(&samples.ny[s]),
-                   cnz = _mm256_loadu_ps(&samples.nz[s]);
+      const __m256 cnx = _mm256_loadu_ps(in.nx + s), cny = _mm256_loadu_ps(in.ny + s),
+                   cnz = _mm256_loadu_ps(in.nz + s);
       const __m256 rnx = _mm256_fmadd_ps(r[0][0], cnx, _mm256_fmadd_ps(r[0][1], cny, _mm256_mul_ps(r[0][2], cnz)));
       const __m256 rny = _mm256_fmadd_ps(r[1][0], cnx, _mm256_fmadd_ps(r[1][1], cny, _mm256_mul_ps(r[1][2], cnz)));
       const __m256 rnz = _mm256_fmadd_ps(r[2][0], cnx, _mm256_fmadd_ps(r[2][1], cny, _mm256_mul_ps(r[2][2], cnz)));
@@ -128,15 +129,10 @@ void accumulate_avx2(const SampleSet& samples, const KeyframeModel& model, const
     range_sq_sum += horizontal_sum(aq);
     inliers += horizontal_sum(an);
   }
-  int k = 0;
-  for (int a = 0; a < 6; ++a) {
-    out.jtwr(a) = g[a];
-    for (int b = a; b < 6; ++b, ++k) out.jtwj(a, b) = out.jtwj(b, a) = h[k];
-  }
   out.weight_sum = weight_sum;
   out.residual_sq_sum = residual_sq_sum;
   out.range_sq_sum = range_sq_sum;
-  out.inliers = static_cast<int>(inliers);
+  out.inliers = inliers;
 }
 
 }  // namespace travd::odometry_detail
