@@ -16,6 +16,8 @@ struct ReplayOptions {
   bool frame_labels = false;
   bool quiet = false;
   std::size_t max_frames = 0;  // 0: all
+  std::string pose = "sequence";  // "sequence" (ground truth / accelerometer) or "icp" (travd's depth odometry)
+  std::string odometry_prior_path;  // --odometry: TUM camera trajectory as the icp motion prior
 };
 int run_replay(const ReplayOptions& options);
 

@@ -31,6 +31,14 @@ int main(int argc, char** argv) {
   replay_cmd->add_flag("--frame-labels", replay.frame_labels, "Also write each frame's labelled depth image");
   replay_cmd->add_option("--max-frames", replay.max_frames, "Stop after this many frames (0: all)");
   replay_cmd->add_flag("--quiet", replay.quiet, "No progress lines");
+  replay_cmd
+      ->add_option("--pose", replay.pose,
+                   "Pose of each frame: sequence (its ground truth, else its accelerometer) or icp (travd's depth "
+                   "odometry; writes trajectory.txt)")
+      ->check(CLI::IsMember({"sequence", "icp"}));
+  replay_cmd->add_option("--odometry", replay.odometry_prior_path,
+                         "With --pose icp: TUM camera trajectory (e.g. wheel odometry through the mount) as the "
+                         "motion prior");
 
   travd::app::LabelOptions label;
   auto* label_cmd = cli.add_subcommand("label", "Label a single depth image (the paper's Fig. 1)");

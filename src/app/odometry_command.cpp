@@ -11,10 +11,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 
 #include "acquire/tum_sequence.hpp"
 #include "app/commands.hpp"
+#include "app/sequence_odometry.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "eval/tum_trajectory.hpp"
@@ -35,15 +35,6 @@ double median(std::vector<double> v) {
 
 double ms_since(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-// The pose of a TUM trajectory nearest t, if within max_dt.
-std::optional<Eigen::Isometry3d> pose_near(const Trajectory& trajectory, const std::vector<double>& stamps, double t,
-                                           double max_dt) {
-  if (stamps.empty()) return std::nullopt;
-  const std::size_t i = nearest_index(stamps, t);
-  if (std::abs(stamps[i] - t) > max_dt) return std::nullopt;
-  return trajectory[i].pose;
 }
 
 // Prints ATE / RPE of estimate against the sequence's groundtruth.txt; false without one.
@@ -86,38 +77,19 @@ int run_odometry(const OdometryOptions& options) {
   const double units_per_m = options.depth_units_per_m.value_or(sequence.depth_units_per_m());
   if (!(units_per_m > 0.0)) throw InputError("--depth-scale", "must be positive");
 
-  Trajectory prior;
-  std::vector<double> prior_stamps;
-  if (!options.prior_path.empty()) {
-    prior = read_tum_trajectory(options.prior_path);
-    for (const StampedPose& p : prior) prior_stamps.push_back(p.timestamp_s);
-  }
   const std::size_t total =
       options.max_frames > 0 ? std::min(options.max_frames, sequence.size()) : sequence.size();
   if (total == 0) throw InputError(options.sequence_dir + "/depth.txt", "no frames");
 
-  // Start: the prior's first pose, else the first ground-truth pose, else the
-  // gravity-aligned origin (identity without an accelerometer).
-  const TumFrame& first = sequence.frame(0);
-  CameraToMap start = CameraToMap::Identity();
-  if (auto p = pose_near(prior, prior_stamps, first.timestamp_s, max_dt)) {
-    start = *p;
-  } else if (first.camera_to_world) {
-    start = *first.camera_to_world;
-  } else if (first.gravity_cam) {
-    start = camera_to_map_from_gravity(*first.gravity_cam).value_or(CameraToMap::Identity());
-  }
-
   NormalEstimator normals(config.normals, intrinsics);
-  DepthOdometry odometry(config.odometry, intrinsics, start);
+  SequenceOdometry odometry(sequence, config, intrinsics,
+                            options.prior_path.empty() ? Trajectory{} : read_tum_trajectory(options.prior_path));
   DepthImage depth;
   Gray16Image raw;
   NormalImage image;
   Trajectory estimate;
   std::vector<double> odometry_ms, normals_ms;
-  std::map<std::string, std::size_t> flagged;
-  std::size_t bad_frames = 0, keyframes = 0;
-  std::optional<Eigen::Isometry3d> previous_prior;
+  std::size_t bad_frames = 0;
   for (std::size_t i = 0; i < total; ++i) {
     const TumFrame& frame = sequence.frame(i);
     try {
@@ -135,30 +107,18 @@ int run_odometry(const OdometryOptions& options) {
     normals.compute(depth, image);
     normals_ms.push_back(ms_since(normals_start));
 
-    OdometryInput input;
-    input.timestamp_s = frame.timestamp_s;
-    input.gravity_cam = frame.gravity_cam;
-    const auto prior_pose = pose_near(prior, prior_stamps, frame.timestamp_s, max_dt);
-    if (prior_pose && previous_prior) input.prior_motion = previous_prior->inverse() * *prior_pose;
-    previous_prior = prior_pose;
-
     const Clock::time_point odometry_start = Clock::now();
-    const OdometryResult r = odometry.track(image, input);
+    const OdometryResult r = odometry.track(i, image);
     odometry_ms.push_back(ms_since(odometry_start));
-    keyframes += r.new_keyframe ? 1 : 0;
-    if (r.status == OdometryStatus::kDegenerate || r.status == OdometryStatus::kLost) {
-      ++flagged[std::string(to_string(r.status)) + " (" + to_string(r.reason) + ")"];
-    }
     estimate.push_back({frame.timestamp_s, r.camera_to_map});
   }
   write_tum_trajectory(options.out_path, estimate,
                        "travd odometry " + options.sequence_dir + "\ntimestamp tx ty tz qx qy qz qw");
 
   std::printf("odometry: %zu frames (%zu bad), %zu keyframes; median %.2f ms per frame (+ normals %.2f ms); wrote %s\n",
-              estimate.size(), bad_frames, keyframes, median(odometry_ms), median(normals_ms),
+              estimate.size(), bad_frames, odometry.keyframes(), median(odometry_ms), median(normals_ms),
               options.out_path.c_str());
-  if (flagged.empty()) std::printf("flagged: none\n");
-  for (const auto& [what, count] : flagged) std::printf("flagged: %zu frames %s\n", count, what.c_str());
+  print_flagged(odometry.flagged());
   print_score(options.sequence_dir, estimate, "odometry");
   return bad_frames > 0 ? 3 : 0;
 }

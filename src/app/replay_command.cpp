@@ -8,9 +8,12 @@
 #include "acquire/tum_sequence.hpp"
 #include "app/commands.hpp"
 #include "config/config.hpp"
+#include "core/error.hpp"
 #include "core/geometry.hpp"
+#include "eval/tum_trajectory.hpp"
 #include "io/map_files.hpp"
 #include "io/png.hpp"
+#include "app/sequence_odometry.hpp"
 #include "app/sequence_replay.hpp"
 #include "pipeline/engine.hpp"
 
@@ -49,6 +52,12 @@ class Progress {
 
 int run_replay(const ReplayOptions& options) {
   const TravdConfig config = options.config_path.empty() ? TravdConfig{} : load_config(options.config_path);
+  ReplayPoseOptions pose_options;
+  pose_options.source = options.pose == "icp" ? ReplayPose::kIcp : ReplayPose::kSequence;
+  if (!options.odometry_prior_path.empty()) {
+    if (pose_options.source != ReplayPose::kIcp) throw InputError("--odometry", "needs --pose icp");
+    pose_options.odometry_prior = read_tum_trajectory(options.odometry_prior_path);
+  }
   const TumSequence sequence = TumSequence::open(options.sequence_dir, config.replay.max_time_difference_s);
   std::filesystem::create_directories(options.out_dir);
   const std::filesystem::path labels_dir = std::filesystem::path(options.out_dir) / "labels";
@@ -69,10 +78,16 @@ int run_replay(const ReplayOptions& options) {
                          rgb.data());
         }
         progress.tick(i + 1);
-      });
+      },
+      pose_options);
   progress.finish();
   const std::size_t processed = result.processed, bad_frames = result.bad_frames;
   const double worst_gravity_deg = result.worst_gravity_deg;
+
+  const std::string trajectory_path = (std::filesystem::path(options.out_dir) / "trajectory.txt").string();
+  write_tum_trajectory(trajectory_path, result.trajectory,
+                       "travd replay " + options.sequence_dir + " --pose " + options.pose +
+                           ": the camera pose of every fused frame\ntimestamp tx ty tz qx qy qz qw");
 
   const MapRaster raster = rasterize(engine.map());
   write_map(raster, options.out_dir, "map");
@@ -89,6 +104,11 @@ int run_replay(const ReplayOptions& options) {
       processed, bad_frames, seconds, static_cast<double>(processed) / std::max(seconds, 1e-9), raster.width_px,
       raster.height_px, raster.resolution_m * 1000.0, traversable, non_traversable, unknown, worst_gravity_deg,
       options.out_dir.c_str());
+  if (pose_options.source == ReplayPose::kIcp) {
+    std::printf("odometry: %zu keyframes, %zu frames lost (not fused); wrote %s\n", result.odometry_keyframes,
+                result.odometry_lost, trajectory_path.c_str());
+    print_flagged(result.odometry_flagged);
+  }
   return bad_frames > 0 ? 3 : 0;
 }
 

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
 
+#include "app/sequence_odometry.hpp"
 #include "core/error.hpp"
 #include "core/geometry.hpp"
 
@@ -43,20 +45,34 @@ CameraToMap pose_of(const TumSequence& sequence, const TumFrame& frame, const Tr
 }  // namespace
 
 SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdConfig& config, Engine& engine,
-                                     std::size_t frame_count, const AfterFrame& after_frame) {
-  if (!sequence.has_poses() && !sequence.has_accelerometer()) {
+                                     std::size_t frame_count, const AfterFrame& after_frame,
+                                     const ReplayPoseOptions& pose) {
+  const bool icp = pose.source == ReplayPose::kIcp;
+  if (!icp && !sequence.has_poses() && !sequence.has_accelerometer()) {
     throw InputError(sequence.directory(),
                      "neither groundtruth.txt nor accelerometer.txt: cannot align the map with gravity");
   }
+  std::optional<SequenceOdometry> odometry;
+  if (icp) odometry.emplace(sequence, config, engine.intrinsics(), pose.odometry_prior);
   SequenceReplayResult result;
   DepthImage depth;
   Gray16Image scratch;
   for (std::size_t i = 0; i < std::min(frame_count, sequence.size()); ++i) {
     try {
-      const CameraToMap camera_to_map = pose_of(sequence, sequence.frame(i), config, result);
-      sequence.load_depth(i, depth, scratch);
-      engine.process(depth, camera_to_map);
+      CameraToMap camera_to_map;
+      if (icp) {
+        sequence.load_depth(i, depth, scratch);
+        const OdometryResult r = odometry->track(i, engine.compute_normals(depth));
+        if (r.status == OdometryStatus::kLost) continue;  // not fused: its pose is only a prediction
+        camera_to_map = r.camera_to_map;
+        (void)engine.label_and_fuse(camera_to_map);
+      } else {
+        camera_to_map = pose_of(sequence, sequence.frame(i), config, result);
+        sequence.load_depth(i, depth, scratch);
+        (void)engine.process(depth, camera_to_map);
+      }
       ++result.processed;
+      result.trajectory.push_back({sequence.frame(i).timestamp_s, camera_to_map});
       if (after_frame) after_frame(i, engine, camera_to_map);
     } catch (const InputError& e) {
       // A bad frame costs that frame, not the map built so far.
@@ -67,6 +83,11 @@ SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdCon
   if (result.gravity_warnings > 3) {
     std::fprintf(stderr, "travd: warning: %zu frames in all with accelerometer/pose disagreement > %.1f deg\n",
                  result.gravity_warnings, config.replay.max_gravity_disagreement_deg);
+  }
+  if (odometry) {
+    result.odometry_keyframes = odometry->keyframes();
+    result.odometry_flagged = odometry->flagged();
+    result.odometry_lost = odometry->lost();
   }
   return result;
 }

@@ -5,7 +5,8 @@
 namespace travd {
 
 ConstrainedStep solve_constrained(const Matrix6d& information, const Vector6d& gradient,
-                                  double per_inlier_information, double rotation_scale_m, double min_eigenvalue) {
+                                  double per_inlier_information, double rotation_scale_m,
+                                  const WeakThresholds& thresholds, const Matrix6d& previous_weak_projector) {
   ConstrainedStep out;
   if (!information.allFinite() || !gradient.allFinite() || !(per_inlier_information > 0.0) ||
       !(rotation_scale_m > 0.0)) {
@@ -23,18 +24,32 @@ ConstrainedStep solve_constrained(const Matrix6d& information, const Vector6d& g
   out.eigenvectors = eigen.eigenvectors();
 
   Vector6d scaled_step = Vector6d::Zero();
-  Matrix6d weak_projector = Matrix6d::Zero();
+  const double band = thresholds.rejoin_eigenvalue - thresholds.min_eigenvalue;
   for (int k = 0; k < 6; ++k) {
     const auto v = out.eigenvectors.col(k);
-    if (out.eigenvalues(k) >= min_eigenvalue && out.eigenvalues(k) > 0.0) {
-      scaled_step -= v * (v.dot(scaled_gradient) / out.eigenvalues(k));
-    } else {
+    const double lambda = out.eigenvalues(k);
+    if (!(lambda >= thresholds.min_eigenvalue && lambda > 0.0)) {
+      // Weak: no step; the guess stays.
       ++out.weak_count;
-      weak_projector += v * v.transpose();
+      out.weak_projector += v * v.transpose();
+      out.held_projector += v * v.transpose();
+      continue;
     }
+    double share = 1.0;
+    const bool was_weak = v.dot(previous_weak_projector * v) > 0.5;
+    if (was_weak && lambda < thresholds.rejoin_eigenvalue && band > 0.0) {
+      // Rejoining: still counted weak, and the step is admitted in
+      // proportion to how far the information has risen through the band.
+      share = (lambda - thresholds.min_eigenvalue) / band;
+      ++out.weak_count;
+      out.weak_projector += v * v.transpose();
+    }
+    scaled_step -= share * v * (v.dot(scaled_gradient) / lambda);
   }
   for (int axis = 0; axis < 6; ++axis) {
-    if (weak_projector(axis, axis) > 0.5) out.weak_mask = static_cast<std::uint8_t>(out.weak_mask | (1u << axis));
+    if (out.weak_projector(axis, axis) > 0.5) {
+      out.weak_mask = static_cast<std::uint8_t>(out.weak_mask | (1u << axis));
+    }
   }
   out.step = d.cwiseProduct(scaled_step);
   out.ok = out.step.allFinite();

@@ -18,9 +18,9 @@ using odometry_detail::skew;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-Eigen::Isometry3d guess_motion(const OdometryInput& input, const Eigen::Isometry3d& velocity) {
+Eigen::Isometry3d guess_motion(const OdometryInput& input, const MotionModel& motion_model) {
   if (input.prior_motion) return *input.prior_motion;
-  Eigen::Isometry3d motion = velocity;
+  Eigen::Isometry3d motion = motion_model.predict(input.timestamp_s);
   if (input.prior_rotation) motion.linear() = *input.prior_rotation;
   return motion;
 }
@@ -31,7 +31,8 @@ DepthOdometry::DepthOdometry(const OdometryConfig& config, const Intrinsics& int
                              const CameraToMap& start_camera_to_map)
     : config_((validate(config), config)),
       limits_(AssociationLimits::from(config)),
-      model_(intrinsics, config.model_stride_px) {
+      model_(intrinsics, config.model_stride_px),
+      motion_model_(config.velocity_window_s, config.min_frame_interval_s) {
   samples_.reserve(intrinsics.width_px, intrinsics.height_px, config.finest_stride_px);
   reset(start_camera_to_map);
 }
@@ -40,7 +41,8 @@ void DepthOdometry::reset(const CameraToMap& start_camera_to_map) {
   start_ = start_camera_to_map;
   initialised_ = false;
   model_.clear();
-  velocity_.setIdentity();
+  motion_model_.clear();
+  previous_weak_projector_.setZero();
 }
 
 void DepthOdometry::take_keyframe(const NormalImage& frame, const CameraToMap& camera_to_map) {
@@ -68,6 +70,8 @@ int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
                          Eigen::Isometry3d& keyframe_from_current) {
   const double inv_sigma_sq = 1.0 / (config_.point_sigma_m * config_.point_sigma_m);
   const double converged_rad = config_.converged_rotation_deg * kDegToRad;
+  const WeakThresholds thresholds{config_.min_information_eigenvalue,
+                                  config_.min_information_eigenvalue * config_.weak_rejoin_factor};
   int steps = 0;
   for (int level = config_.pyramid_levels - 1; level >= 0; --level) {
     gather_samples(frame, config_.finest_stride_px << level, samples_);
@@ -79,7 +83,7 @@ int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
       if (input.gravity_cam) add_gravity_prior(*input.gravity_cam, keyframe_from_current, information, gradient);
       rotation_scale_m_ = std::max(std::sqrt(sums_.range_sq_sum / sums_.inliers), 0.1);
       analysis_ = solve_constrained(information, gradient, sums_.weight_sum * inv_sigma_sq, rotation_scale_m_,
-                                    config_.min_information_eigenvalue);
+                                    thresholds, previous_weak_projector_);
       information_ = information;
       if (!analysis_.ok) return -1;
       apply_left_twist(analysis_.step, keyframe_from_current);
@@ -95,7 +99,7 @@ int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
 
 void DepthOdometry::keep_guess_in_weak_directions(const Eigen::Isometry3d& guess,
                                                   Eigen::Isometry3d& estimate) const {
-  if (analysis_.weak_count == 0) return;
+  if (analysis_.held_projector.isZero()) return;
   // Each level and step finds its own weak subspace, and a direction that a
   // coarse level thought observed may have moved; so, finally, the whole
   // correction from the guess loses its component in the finest level's
@@ -103,10 +107,7 @@ void DepthOdometry::keep_guess_in_weak_directions(const Eigen::Isometry3d& guess
   Vector6d d;
   d << rotation_scale_m_, rotation_scale_m_, rotation_scale_m_, 1.0, 1.0, 1.0;
   Vector6d scaled = d.cwiseProduct(left_twist_between(guess, estimate));
-  for (int k = 0; k < analysis_.weak_count; ++k) {
-    const auto v = analysis_.eigenvectors.col(k);
-    scaled -= v * v.dot(scaled);
-  }
+  scaled -= analysis_.held_projector * scaled;
   estimate = guess;
   apply_left_twist(scaled.cwiseQuotient(d), estimate);
 }
@@ -142,12 +143,13 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     take_keyframe(frame, start_);
     last_pose_ = start_;
     last_timestamp_s_ = input.timestamp_s;
+    motion_model_.push(input.timestamp_s, start_);
     initialised_ = true;
     result.camera_to_map = start_;
     result.new_keyframe = true;
     return result;  // kInitialising, kFirstFrame
   }
-  const Eigen::Isometry3d motion_guess = guess_motion(input, velocity_);
+  const Eigen::Isometry3d motion_guess = guess_motion(input, motion_model_);
   const CameraToMap predicted = orthonormalised(last_pose_ * motion_guess);
   Eigen::Isometry3d keyframe_from_current = keyframe_to_map_.inverse() * predicted;
 
@@ -176,15 +178,19 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     take_keyframe(frame, predicted);
     last_pose_ = predicted;
     // The velocity that led here is suspect: restart from rest (or the prior),
-    // else one bad estimate would carry every later guess out of reach.
-    velocity_ = input.prior_motion ? *input.prior_motion : Eigen::Isometry3d::Identity();
+    // else one bad estimate would carry every later guess out of reach; and
+    // the new model's directions owe nothing to the old one's.
+    motion_model_.clear();
+    motion_model_.push(input.timestamp_s, predicted);
+    previous_weak_projector_.setZero();
     return result;
   }
   const bool degenerate = analysis_.weak_count > 0;
   result.status = degenerate ? OdometryStatus::kDegenerate : OdometryStatus::kGood;
   result.reason = degenerate ? OdometryReason::kWeakDirections : OdometryReason::kNone;
   result.camera_to_map = pose;
-  velocity_ = motion;
+  motion_model_.push(input.timestamp_s, pose);
+  previous_weak_projector_ = analysis_.weak_projector;
   last_pose_ = pose;
   if (wants_keyframe(keyframe_from_current, result.inlier_share)) {
     take_keyframe(frame, pose);

@@ -3,11 +3,14 @@
 //
 // Per frame (the NormalImage the normals stage already computed):
 //   1. Initial guess: last pose * motion, motion = input.prior_motion, else
-//      (prior_rotation, constant-velocity translation), else constant velocity.
+//      (prior_rotation, constant-velocity translation), else constant velocity
+//      (the mean over velocity_window_s, motion_model.hpp).
 //   2. Point-to-plane ICP against the keyframe model (point_to_plane.hpp),
 //      coarse to fine over pyramid_levels pixel strides, Gauss-Newton on the
 //      left twist with robust weights; each step solved only in the directions
-//      the data observe (degeneracy.hpp), so weak directions keep the guess.
+//      the data observe (degeneracy.hpp), so weak directions keep the guess;
+//      a direction weak in the previous frame must clear a higher threshold to
+//      count as observed again (weak_rejoin_factor).
 //   3. Gravity prior (input.gravity_cam): the camera's "down" mapped into the
 //      gravity-aligned map frame should be -z; a residual on that direction
 //      with sigma gravity_sigma_deg joins the normal equations.
@@ -33,6 +36,7 @@
 
 #include "odometry/degeneracy.hpp"
 #include "odometry/keyframe_model.hpp"
+#include "odometry/motion_model.hpp"
 #include "odometry/odometry_config.hpp"
 #include "odometry/odometry_types.hpp"
 #include "odometry/point_to_plane.hpp"
@@ -74,7 +78,8 @@ class DepthOdometry {
   CameraToMap start_ = CameraToMap::Identity();
   CameraToMap keyframe_to_map_ = CameraToMap::Identity();
   CameraToMap last_pose_ = CameraToMap::Identity();
-  Eigen::Isometry3d velocity_ = Eigen::Isometry3d::Identity();  // previous frame's motion
+  MotionModel motion_model_;  // the tracked poses since the last reset or loss
+  Matrix6d previous_weak_projector_ = Matrix6d::Zero();  // the last tracked frame's weak subspace
   double last_timestamp_s_ = 0.0;
   bool initialised_ = false;
   SampleSet samples_;  // the current frame at one level's stride

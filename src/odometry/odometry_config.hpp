@@ -65,6 +65,24 @@ struct OdometryConfig {
   // Measured on simulated Kinect frames: a floor-only view's three weak
   // directions reach 2e-4 from noise alone; floor + a few boxes, >= 1.5e-3.
   double min_information_eigenvalue = 0.001;
+  // Hysteresis: a direction weak in the previous frame is "rejoining" (still
+  // weak for the verdict, its step ramped in) until its eigenvalue reaches
+  // weak_rejoin_factor * min_information_eigenvalue (degeneracy.hpp).
+  // Measured on a standing simulated Kinect whose one weak direction hovered
+  // at 0.9-1.0e-3: without it the frames just above the threshold moved the
+  // camera ~4 mm each and the weak frames held that (0.1 m/s of drift; with
+  // it 0.4 mm ATE over 150 frames). Factors 1.5-3 gave the same trajectories
+  // on a turning drive and fr1_xyz; larger flags more frames degenerate.
+  double weak_rejoin_factor = 2.0;
+
+  // --- motion model -----------------------------------------------------
+  // Without a motion prior the guess (and so a degenerate view's weak
+  // directions) is constant velocity: the mean over the tracked poses of the
+  // last velocity_window_s, at least the last interval (motion_model.hpp).
+  // Longer smooths the noise of a standing camera, but follows a hand-held
+  // one's accelerations worse: on TUM fr1_xyz 0.1 s took the ATE from 2.7 to
+  // 3.7 cm and 0.3 s to 4.7 cm, so the default is the last interval alone.
+  double velocity_window_s = 0.0;
 
   // --- keyframe policy --------------------------------------------------
   // The current frame becomes the keyframe (after it is tracked) when its

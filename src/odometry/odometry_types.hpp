@@ -73,7 +73,8 @@ struct OdometryResult {
   Matrix6d information = Matrix6d::Zero();
   // Eigen-analysis of the scaled per-inlier information (see
   // OdometryConfig::min_information_eigenvalue): ascending eigenvalues and
-  // their eigenvectors (columns, scaled coordinates), the first weak_count weak.
+  // their eigenvectors (columns, scaled coordinates); weak_count of them are
+  // weak or rejoining (degeneracy.hpp), weak_mask the axes they span.
   Vector6d eigenvalues = Vector6d::Zero();
   Matrix6d eigenvectors = Matrix6d::Identity();
   int weak_count = 0;

@@ -53,4 +53,31 @@ inline Vector6d left_twist_between(const Eigen::Isometry3d& from, const Eigen::I
   return twist;
 }
 
+// The exponential map of SE(3) and its inverse, for a twist (w, rho): the
+// motion of a constant body velocity for unit time. Unlike the first-order
+// left twist above, exp(k * log(T)) is exactly T^k, which is what scaling a
+// velocity needs.
+inline Eigen::Matrix3d se3_v_matrix(const Eigen::Vector3d& w) {
+  const double theta = w.norm();
+  const Eigen::Matrix3d wx = skew(w);
+  if (theta < 1e-6) return Eigen::Matrix3d::Identity() + 0.5 * wx + wx * wx / 6.0;
+  const double t2 = theta * theta;
+  return Eigen::Matrix3d::Identity() + (1.0 - std::cos(theta)) / t2 * wx + (theta - std::sin(theta)) / (t2 * theta) * wx * wx;
+}
+inline Eigen::Isometry3d se3_exp(const Vector6d& twist) {
+  const Eigen::Vector3d w = twist.head<3>();
+  const double angle = w.norm();
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (angle > 0.0) t.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  t.translation() = se3_v_matrix(w) * twist.tail<3>();
+  return t;
+}
+inline Vector6d se3_log(const Eigen::Isometry3d& t) {
+  const Eigen::AngleAxisd angle_axis(t.linear());
+  Vector6d twist;
+  twist.head<3>() = angle_axis.angle() * angle_axis.axis();
+  twist.tail<3>() = se3_v_matrix(twist.head<3>()).inverse() * t.translation();
+  return twist;
+}
+
 }  // namespace travd::odometry_detail

@@ -15,12 +15,22 @@ Engine::Engine(const EngineConfig& config, const Intrinsics& intrinsics, Normals
 }
 
 FrameStats Engine::label_only(const DepthImage& depth, const CameraToMap& camera_to_map) {
-  normals_step_.run(depth, normals_);
+  (void)compute_normals(depth);
   return label_step_.run(normals_, camera_to_map, labels_);
 }
 
 FrameStats Engine::process(const DepthImage& depth, const CameraToMap& camera_to_map) {
-  const FrameStats stats = label_only(depth, camera_to_map);
+  (void)compute_normals(depth);
+  return label_and_fuse(camera_to_map);
+}
+
+const NormalImage& Engine::compute_normals(const DepthImage& depth) {
+  normals_step_.run(depth, normals_);
+  return normals_;
+}
+
+FrameStats Engine::label_and_fuse(const CameraToMap& camera_to_map) {
+  const FrameStats stats = label_step_.run(normals_, camera_to_map, labels_);
   fuse_step(map_, labels_);
   return stats;
 }

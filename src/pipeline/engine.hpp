@@ -24,6 +24,11 @@ class Engine {
 
   // Labels one frame and fuses it into the map.
   FrameStats process(const DepthImage& depth, const CameraToMap& camera_to_map);
+  // process() in two halves, for a caller that needs the frame's points and
+  // normals to find its pose (the depth odometry): compute_normals(), then
+  // label_and_fuse() with the pose, which labels those normals.
+  const NormalImage& compute_normals(const DepthImage& depth);
+  FrameStats label_and_fuse(const CameraToMap& camera_to_map);
   // Labels one frame without touching the map (the single-image case).
   FrameStats label_only(const DepthImage& depth, const CameraToMap& camera_to_map);
 

@@ -103,15 +103,13 @@ TEST_CASE("travd run with pose.source = icp on a replay: the odometry places a t
   CHECK(std::abs(median_traversable_height_mm(header)) < 30);
 }
 
-// KNOWN DEFECT, hidden from the suite ("[.]") until fixed: a standing Kinect
-// seeing only the lab's floor through the IR camera's intrinsics creeps off
-// along the camera's x at ~0.1 m/s (0.5 m over 150 frames), because a few
-// frames whose view is only just observable set a noisy velocity that the
-// degenerate frames then hold. The same happens on a replay of that sequence,
-// so it is the odometry's, not the live path's. Run it with
-// `test_daemon_whole "[icp-known-defect]"`.
+// A standing Kinect seeing mostly the lab's floor through the IR camera's
+// intrinsics, the dump's ten frames looped: its one weakly observed direction
+// hovers at the weak threshold. Before the weak directions had hysteresis
+// (odometry_config.hpp, weak_rejoin_factor) the frames just above it moved the
+// camera ~4 mm each and the weak frames held that: 0.5 m over 150 frames.
 TEST_CASE("travd run with pose.source = icp on fakenect: a standing Kinect does not drift",
-          "[.][daemon][icp][kinect][icp-known-defect]") {
+          "[daemon][icp][kinect]") {
   const std::string test = "icp-fakenect";
   constexpr double kCameraHeightM = 0.55;
   constexpr int kDepthFrames = 150;  // 5 s

@@ -10,3 +10,12 @@ endforeach()
 add_test(NAME e2e_accuracy_lab_320
          COMMAND ${E2E} $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd> lab 320 240 ${CMAKE_CURRENT_BINARY_DIR}/lab_320)
 set_tests_properties(e2e_accuracy_lab_320 PROPERTIES LABELS e2e TIMEOUT 900)
+
+# Issue 8: the map from travd's own poses refining a poor wheel-odometry
+# prior against the map from the ground-truth poses, every fixed scene.
+foreach(scene lab niche catacomb)
+  add_test(NAME e2e_odometry_map_${scene}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/odometry_map.sh $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd> ${scene}
+                   ${CMAKE_CURRENT_BINARY_DIR}/odometry_${scene})
+  set_tests_properties(e2e_odometry_map_${scene} PROPERTIES LABELS e2e TIMEOUT 900)
+endforeach()

@@ -35,6 +35,17 @@ first_traj=$(grep -v '^#' "$work/prior.txt" | head -1 | cut -d' ' -f1-4)
 out=$("$travd" odometry "$work/seq" --score "$work/traj.txt" 2>&1) || fail "--score exit $?"
 grep -q "^score: ATE" <<<"$out" || fail "--score printed: $out"
 
+# `travd replay --pose icp`: fuses with the odometry's poses, writes the same
+# trajectory `travd odometry` does (same start, same priors).
+out=$("$travd" replay "$work/seq" --out "$work/replay" --pose icp --quiet 2>&1) || fail "replay --pose icp exit $?: $out"
+echo "$out"
+grep -q "^odometry: .* 0 frames lost" <<<"$out" || fail "replay --pose icp summary: $out"
+cmp -s <(grep -v '^#' "$work/replay/trajectory.txt") <(grep -v '^#' "$work/traj.txt") ||
+  fail "replay --pose icp trajectory differs from travd odometry's"
+[[ -s $work/replay/map.png ]] || fail "replay --pose icp wrote no map"
+out=$("$travd" replay "$work/seq" --out "$work/replay2" --odometry "$work/seq/odometry.txt" 2>&1)
+[[ $? -eq 2 ]] && grep -q -- "--odometry: needs --pose icp" <<<"$out" || fail "--odometry without --pose icp: $out"
+
 printf '1.0 0 0\n' >"$work/bad.txt"
 out=$("$travd" odometry "$work/seq" --score "$work/bad.txt" 2>&1)
 [[ $? -eq 2 ]] && grep -q "bad.txt:1: expected 8 fields" <<<"$out" || fail "bad trajectory: $out"
