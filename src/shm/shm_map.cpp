@@ -66,13 +66,24 @@ travd_shm_header fixed_header(std::size_t size_bytes, int width_cells, int heigh
 
 }  // namespace
 
+std::string shm_name_problem(const std::string& name) {
+  if (name.find('\0') != std::string::npos) return "must not contain a NUL character";
+  if (name.size() < 2 || name.size() > 250 || name[0] != '/' || name.find('/', 1) != std::string::npos) {
+    return "must be '/name' (one leading slash, no other, 1..249 characters), got '" + name + "'";
+  }
+  return {};
+}
+
 ShmMapWriter::ShmMapWriter(const ShmWriterConfig& config)
     : name_(config.name),
       width_cells_(config.width_cells),
       height_cells_(config.height_cells),
       unlink_on_destroy_(config.unlink_on_destroy) {
-  if (name_.size() < 2 || name_[0] != '/' || name_.find('/', 1) != std::string::npos) {
-    throw InputError(name_, "shared memory name must be '/' followed by a name without '/'");
+  if (const std::string problem = shm_name_problem(name_); !problem.empty()) {
+    // Spelled with \0 for the NUL: what() is read as a C string.
+    std::string printable;
+    for (const char c : name_) printable += c == '\0' ? std::string("\\0") : std::string(1, c);
+    throw InputError(printable, problem);
   }
   constexpr auto kMaxSide = static_cast<int>(TRAVD_SHM_MAX_SIDE_CELLS);
   if (width_cells_ < 1 || height_cells_ < 1 || width_cells_ > kMaxSide || height_cells_ > kMaxSide) {

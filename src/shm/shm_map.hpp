@@ -7,7 +7,7 @@
 // daemon must never wait for it. One ShmMapWriter owns one segment.
 //
 // Contract:
-//  - The constructor validates the name ("/name", no further '/') and window
+//  - The constructor validates the name (shm_name_problem: "/name", no NUL) and window
 //    size (1..TRAVD_SHM_MAX_SIDE_CELLS per side), removes a segment left by an
 //    earlier daemon under the same name (readers that still map it keep valid
 //    memory and see it go stale), creates a fresh one with the given mode
@@ -43,6 +43,12 @@
 #include "fuse/traversability_map.hpp"
 
 namespace travd {
+
+// "" when name is one ShmMapWriter accepts: shm_open's portable form, one
+// leading '/' and no other, short enough for NAME_MAX, no NUL (shm_open
+// would stop there and open another segment); else why not. The config
+// loader checks [shm] name with it, so `travd check-config` refuses the same.
+std::string shm_name_problem(const std::string& name);
 
 // Robot (base) pose in the map frame.
 struct RobotPose {

@@ -238,11 +238,16 @@ TEST_CASE("bad names and sizes throw InputError naming the segment", "[shm]") {
   CHECK_THROWS_AS(ShmMapWriter("/", 4, 4), InputError);
   CHECK_THROWS_WITH(ShmMapWriter(unique_shm_name("zero"), 0, 4), Catch::Contains("cells per side"));
   CHECK_THROWS_AS(ShmMapWriter(unique_shm_name("huge"), 4, 100000), InputError);
-  // Longer than NAME_MAX: refused by the C library (glibc says EINVAL); the
-  // failing call and the errno are in the message.
+  // Longer than NAME_MAX: refused before shm_open, by the rule the config
+  // loader applies to [shm] name (shm_name_problem).
   const std::string long_name = "/" + std::string(300, 'x');
-  CHECK_THROWS_WITH(ShmMapWriter(long_name, 4, 4),
-                    Catch::Contains(long_name) && Catch::Contains("shm_open: ") && Catch::Contains("(errno "));
+  CHECK_THROWS_WITH(ShmMapWriter(long_name, 4, 4), Catch::Contains(long_name) && Catch::Contains("1..249 characters"));
+  // A NUL would make shm_open open the name cut short: refused, not truncated.
+  const std::string cut = unique_shm_name("cut");
+  CHECK_THROWS_WITH(ShmMapWriter(cut + std::string(1, '\0') + "tail", 4, 4),
+                    Catch::StartsWith(cut + "\\0tail: ") && Catch::Contains("NUL"));
+  CHECK(travd::shm_name_problem(cut).empty());
+  CHECK_FALSE(travd::shm_name_problem(cut + std::string(1, '\0')).empty());
 }
 
 TEST_CASE("a segment another user owns cannot be taken over", "[shm]") {
