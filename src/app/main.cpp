@@ -72,7 +72,8 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return travd::app::run_daemon(run);
     if (*check_cmd) {
-      const travd::TravdConfig config = travd::load_config(check_path);
+      // What `travd run` loads: a file this passes is one run starts from.
+      const travd::TravdConfig config = travd::load_daemon_config(check_path);
       if (print_effective) std::fputs(travd::to_toml(config).c_str(), stdout);
       std::fprintf(stderr, "travd: %s: ok\n", check_path.c_str());
       return 0;

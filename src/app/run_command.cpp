@@ -25,7 +25,8 @@ constexpr auto kStatusPeriod = std::chrono::seconds(2);
 }  // namespace
 
 int run_daemon(const RunOptions& options) {
-  const TravdConfig config = load_config(options.config_path);
+  // The same validation as `travd check-config` (config.hpp), before anything starts.
+  const TravdConfig config = load_daemon_config(options.config_path);
 
   // Signals are taken synchronously by this thread (sigtimedwait), so no
   // handler runs inside a pipeline thread and nothing async-signal-unsafe can

@@ -208,6 +208,9 @@ class FieldSetter {
     const auto* s = node_.as_string();
     if (s == nullptr) fail("expected a string, got " + type_name(node_));
     const std::string& value = s->get();
+    // Every string ends up in a C call (shm_open, bind, getaddrinfo, open),
+    // which would silently stop at the NUL and use a different name.
+    if (value.find('\0') != std::string::npos) fail("must not contain a NUL character, got " + toml_string(value));
     if (field_.validate != nullptr) {
       if (const std::string why = field_.validate(value); !why.empty()) fail(why);
     }
@@ -235,9 +238,27 @@ class FieldSetter {
   TravdConfig& config_;
 };
 
-}  // namespace
+// Throws at the first relation that does not hold, at the first of its keys
+// the file sets (line 0, the file alone, when it sets none).
+void check_relations(std::span<const Relation> relations, const TravdConfig& config,
+                     const std::map<std::string, int, std::less<>>& key_lines, const std::string& source_name) {
+  for (const Relation& relation : relations) {
+    const std::string message = relation.violation(config);
+    if (message.empty()) continue;
+    std::string_view reported = relation.keys[0];
+    int line = 0;
+    for (const std::string_view key : relation.keys) {
+      if (const auto it = key_lines.find(key); it != key_lines.end()) {
+        reported = key;
+        line = it->second;
+        break;
+      }
+    }
+    throw InputError(source_name, line, "key '" + std::string(reported) + "': " + message);
+  }
+}
 
-TravdConfig parse_config(std::string_view text, const std::string& source_name) {
+TravdConfig parse(std::string_view text, const std::string& source_name, bool for_daemon) {
   toml::table document;
   try {
     document = toml::parse(text, source_name);
@@ -275,30 +296,29 @@ TravdConfig parse_config(std::string_view text, const std::string& source_name) 
     }
   }
 
-  for (const Relation& relation : relations()) {
-    const std::string message = relation.violation(config);
-    if (message.empty()) continue;
-    std::string_view reported = relation.keys[0];
-    int line = 0;
-    for (const std::string_view key : relation.keys) {
-      if (const auto it = key_lines.find(key); it != key_lines.end()) {
-        reported = key;
-        line = it->second;
-        break;
-      }
-    }
-    throw InputError(source_name, line, "key '" + std::string(reported) + "': " + message);
-  }
+  check_relations(relations(), config, key_lines, source_name);
+  if (for_daemon) check_relations(daemon_relations(), config, key_lines, source_name);
   return config;
 }
 
-TravdConfig load_config(const std::string& path) {
+std::string read_config(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, std::string("cannot open config: ") + std::strerror(errno));
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw InputError(path, "cannot read config");
-  return parse_config(text, path);
+  return text;
 }
+
+}  // namespace
+
+TravdConfig parse_config(std::string_view text, const std::string& source_name) {
+  return parse(text, source_name, false);
+}
+TravdConfig parse_daemon_config(std::string_view text, const std::string& source_name) {
+  return parse(text, source_name, true);
+}
+TravdConfig load_config(const std::string& path) { return parse_config(read_config(path), path); }
+TravdConfig load_daemon_config(const std::string& path) { return parse_daemon_config(read_config(path), path); }
 
 std::string to_toml(const TravdConfig& config) {
   TravdConfig effective = config;  // the accessors take a mutable config

@@ -26,7 +26,16 @@
 //   * string keys outside their choices ("replay" | "kinect", ...)
 //   * values out of range, including the relations between keys
 //     (min_half_window_px <= max_half_window_px, min_depth_m < max_depth_m, ...)
+//   * string values the subsystem would refuse or cut short when it opens
+//     them: a NUL byte in any string, a shm name that is not '/name', a
+//     status socket path over 107 bytes, a UDP host that is not a numeric
+//     address, a CAN interface name over 15 bytes
 //   * an unreadable file                 "FILE: cannot open ..."
+// parse_daemon_config/load_daemon_config also refuse what only the daemon
+// needs (daemon.source = "replay" without replay.sequence_dir); `travd run`
+// and `travd check-config` both call them, so check-config passes what run
+// starts from, as far as the file's text decides it (whether the sequence,
+// the device or the socket's directory exist is found when run opens them).
 // The accepted ranges include every stage constructor's config-only
 // preconditions; limits that also depend on the camera (the normals'
 // exactness bound on field of view x max_depth_m) are left to the stage.
@@ -144,6 +153,10 @@ inline EngineConfig engine_config(const TravdConfig& c) { return {c.normals, c.g
 TravdConfig load_config(const std::string& path);
 // Parses TOML text; errors name source_name.
 TravdConfig parse_config(std::string_view text, const std::string& source_name);
+// The same, plus the daemon's own requirements: what `travd run` and
+// `travd check-config` load (the offline commands load with the above).
+TravdConfig load_daemon_config(const std::string& path);
+TravdConfig parse_daemon_config(std::string_view text, const std::string& source_name);
 
 // The effective values as TOML that parse_config accepts and reads back to the
 // same values, every key commented with its unit, range and default.

@@ -1,5 +1,10 @@
 #include "config/config_table.hpp"
 
+#include <net/if.h>
+#include <netdb.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+
 #include <array>
 #include <optional>
 #include <type_traits>
@@ -31,17 +36,57 @@ constexpr Range open_closed(double lo, double hi) { return {lo, hi, true, false}
 constexpr Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
 constexpr Range open_open(double lo, double hi) { return {lo, hi, true, true}; }
 
-std::string valid_shm_name(const std::string& value) {
-  // shm_open's portable form: one leading slash, no other, short enough for NAME_MAX.
-  if (value.size() < 2 || value.size() > 250 || value[0] != '/' || value.find('/', 1) != std::string::npos) {
-    return "must be '/name' (one leading slash, no other, 1..249 characters), got '" + value + "'";
+// The rules below are the ones `travd run` meets when it opens the socket
+// or interface, checked here so that `travd check-config` refuses the same
+// files (no NUL byte reaches them: the loader refuses it in every string key).
+
+std::string valid_socket_path(const std::string& value) {
+  // bind(2) takes the path in sockaddr_un::sun_path, NUL-terminated
+  // (status/status_server.cpp refuses the same lengths).
+  constexpr std::size_t kMaxBytes = sizeof(sockaddr_un{}.sun_path) - 1;
+  if (value.empty() || value.size() > kMaxBytes) {
+    return "must be 1.." + std::to_string(kMaxBytes) + " bytes (sockaddr_un), got " + std::to_string(value.size());
   }
   return {};
 }
 
-std::string not_empty(const std::string& value) { return value.empty() ? "must not be empty" : std::string(); }
+std::string numeric_address(const std::string& value) {
+  // The same lookup as the UDP sender and the odometry receiver make: numeric
+  // only, since DNS could block start-up on a robot whose network is not up.
+  if (value.empty()) return "must not be empty";
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_DGRAM;
+  hints.ai_flags = AI_NUMERICHOST | AI_NUMERICSERV;
+  addrinfo* resolved = nullptr;
+  const int gai = ::getaddrinfo(value.c_str(), "1", &hints, &resolved);
+  if (resolved != nullptr) ::freeaddrinfo(resolved);
+  if (gai != 0) return "not a numeric IPv4/IPv6 address: " + std::string(::gai_strerror(gai)) + ", got '" + value + "'";
+  return {};
+}
+
+std::string valid_interface_name(const std::string& value) {
+  // The CAN reader refuses longer names (acquire/can_imu.cpp): ifreq holds IFNAMSIZ with its NUL.
+  if (value.empty()) return "must not be empty";
+  if (value.size() >= IFNAMSIZ) {
+    return "must be a network interface name of 1.." + std::to_string(IFNAMSIZ - 1) + " characters, got '" + value +
+           "'";
+  }
+  return {};
+}
 
 std::string quoted(std::string_view text) { return "\"" + std::string(text) + "\""; }
+
+// What `travd run` needs beyond what every command needs: the offline
+// commands (replay, odometry) take their sequence on the command line, the
+// daemon takes it from the file. Messages name both keys, as below.
+const std::array kDaemonRelations = {
+    Relation{{"replay.sequence_dir", "daemon.source"},
+             [](const TravdConfig& c) -> std::string {
+               if (c.daemon.source != DepthSourceKind::kReplay || !c.replay.sequence_dir.empty()) return {};
+               return "replay.sequence_dir must name a TUM-layout sequence when daemon.source = \"replay\"";
+             }},
+};
 
 // Binds a row to TravdConfig::table.key so the TOML key is the member name by
 // construction.
@@ -143,7 +188,7 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_SUBKEY(kinect, intrinsics, cx_px), closed(0.0, 639.0), "px", "IR depth camera principal point x"},
     Field{TRAVD_CONFIG_SUBKEY(kinect, intrinsics, cy_px), closed(0.0, 479.0), "px", "IR depth camera principal point y"},
     // [can]
-    Field{TRAVD_CONFIG_MEMBER(can, interface, &CanImuConfig::interface_name), {}, "", "SocketCAN interface of the IMU", not_empty},
+    Field{TRAVD_CONFIG_MEMBER(can, interface, &CanImuConfig::interface_name), {}, "", "SocketCAN interface of the IMU", valid_interface_name},
     Field{TRAVD_CONFIG_SUBKEY(can, gravity, stale_after_s), open_closed(0.0, 60.0), "s",
           "no IMU gravity for this long: gravity stale, map degraded"},
     Field{TRAVD_CONFIG_SUBKEY(can, xsens, acceleration_id), closed(0, 0x7FF), "", "11-bit id of Acceleration (Xsens 0x034)"},
@@ -163,7 +208,7 @@ const std::array kFields = {
     // [pose]
     Field{TRAVD_CONFIG_CHOICE(pose, source), {}, "",
           "camera pose: the replay's ground truth, base odometry over UDP, none (gravity only), travd's depth odometry (icp), or it refining the UDP odometry (icp+udp)"},
-    Field{TRAVD_CONFIG_KEY(pose, udp_listen_host), {}, "", "numeric address the odometry receiver binds", not_empty},
+    Field{TRAVD_CONFIG_KEY(pose, udp_listen_host), {}, "", "numeric address the odometry receiver binds", numeric_address},
     Field{TRAVD_CONFIG_KEY(pose, udp_port), closed(1, 65535), "", "UDP port of the odometry receiver"},
     Field{TRAVD_CONFIG_KEY(pose, max_interpolation_gap_s), closed(0.0, 10.0), "s",
           "largest gap between two odometry samples still interpolated"},
@@ -205,20 +250,20 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_KEY(odometry, min_frame_interval_s), open_closed(0.0, 10.0), "s", "shortest interval the jump rates are computed over"},
     // [shm]
     Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
-    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", valid_shm_name},
+    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", shm_name_problem},
     Field{TRAVD_CONFIG_KEY(shm, width_cells), closed(1, 8192), "cells", "window width (x), centred on the camera"},
     Field{TRAVD_CONFIG_KEY(shm, height_cells), closed(1, 8192), "cells", "window height (y)"},
     Field{TRAVD_CONFIG_KEY(shm, mode), closed(0, 0777), "octal", "permission bits of the segment"},
     // [udp]
     Field{TRAVD_CONFIG_KEY(udp, enabled), {}, "", "send the map window as UDP datagrams"},
-    Field{TRAVD_CONFIG_KEY(udp, host), {}, "", "numeric IPv4/IPv6 address of the motor controller", not_empty},
+    Field{TRAVD_CONFIG_KEY(udp, host), {}, "", "numeric IPv4/IPv6 address of the motor controller", numeric_address},
     Field{TRAVD_CONFIG_KEY(udp, port), closed(1, 65535), "", "its UDP port"},
     Field{TRAVD_CONFIG_KEY(udp, decimation), closed(1, 1000), "", "send every n-th map update"},
     Field{TRAVD_CONFIG_KEY(udp, width_cells), closed(1, 4096), "cells", "window width (x), centred on the camera"},
     Field{TRAVD_CONFIG_KEY(udp, height_cells), closed(1, 4096), "cells", "window height (y)"},
     // [status]
     Field{TRAVD_CONFIG_KEY(status, enabled), {}, "", "serve the diagnostics socket"},
-    Field{TRAVD_CONFIG_KEY(status, socket_path), {}, "", "path of the Unix stream socket", not_empty},
+    Field{TRAVD_CONFIG_KEY(status, socket_path), {}, "", "path of the Unix stream socket", valid_socket_path},
     Field{TRAVD_CONFIG_KEY(status, socket_mode), closed(0, 0777), "octal", "permission bits of the socket file"},
     Field{TRAVD_CONFIG_KEY(status, max_clients), closed(1, 1024), "", "clients served at once"},
 };
@@ -323,5 +368,6 @@ const std::array kRelations = {
 std::span<const std::string_view> tables() { return kTables; }
 std::span<const Field> fields() { return kFields; }
 std::span<const Relation> relations() { return kRelations; }
+std::span<const Relation> daemon_relations() { return kDaemonRelations; }
 
 }  // namespace travd::config_table

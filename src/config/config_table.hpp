@@ -1,4 +1,5 @@
-// The config's field table, private to src/config: one row per TOML key,
+// The config's field table, private to src/config (and its tests, which
+// generate cases from the rows): one row per TOML key,
 // binding "table.key" to the TravdConfig member it sets, with its range, unit
 // and documentation; plus the relations between keys.
 //
@@ -77,6 +78,9 @@ std::span<const std::string_view> tables();
 // In file order within each table.
 std::span<const Field> fields();
 std::span<const Relation> relations();
+// Relations only the daemon needs (parse_daemon_config: `travd run` and
+// `travd check-config`), e.g. daemon.source = "replay" needs replay.sequence_dir.
+std::span<const Relation> daemon_relations();
 
 // Shortest text that reads back as the same double, always TOML-float shaped
 // (config.cpp; the relations' messages use it too).

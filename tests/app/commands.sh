@@ -71,10 +71,47 @@ for cfg in "$config_dir"/*.toml; do
 done
 
 for cfg in "$config_dir"/*.toml; do
-  expect "check-config $(basename "$cfg")" 0 "$(basename "$cfg"): ok" -- "$travd" check-config --config "$cfg"
+  if [[ $(basename "$cfg") == default.toml ]]; then
+    # Every key at its default: the replay source without a sequence, which `run` cannot start.
+    expect "check-config default.toml: run would need a sequence" 2 \
+      "default.toml:[0-9]+: key 'replay.sequence_dir': .*daemon.source = \"replay\"" -- "$travd" check-config --config "$cfg"
+  else
+    expect "check-config $(basename "$cfg")" 0 "$(basename "$cfg"): ok" -- "$travd" check-config --config "$cfg"
+  fi
 done
 expect "check-config names file:line" 2 "typo.toml:3.*max_stepp_m" -- "$travd" check-config --config "$work/typo.toml"
 expect "check-config --print reads back" 0 "max_step_m = 0.1" -- "$travd" check-config --config "$config_dir/robot.toml" --print
+
+# check-config refuses what run refuses, with run's message (one validation, config.hpp).
+# same_refusal NAME PATTERN FILE: both exit 2, both print the same line, which matches PATTERN.
+same_refusal() {
+  local name=$1 pattern=$2 file=$3
+  local checked ran
+  checked=$("$travd" check-config --config "$file" 2>&1)
+  local checked_status=$?
+  ran=$(timeout 20 "$travd" run --config "$file" 2>&1)
+  local ran_status=$?
+  if [[ $checked_status -ne 2 || $ran_status -ne 2 || "$checked" != "$ran" ]] || ! grep -qE -- "$pattern" <<<"$checked"; then
+    echo "FAIL $name: check-config exit $checked_status, run exit $ran_status (want 2 and the same message):"
+    sed 's/^/    check-config: /' <<<"$checked"
+    sed 's/^/    run:          /' <<<"$ran"
+    failures=$((failures + 1))
+  else
+    echo "ok   $name"
+    passed=$((passed + 1))
+  fi
+}
+long_dir=$work/$(printf 'd%.0s' {1..120})
+printf '[replay]\nsequence_dir = "%s"\n[shm]\nenabled = false\n[status]\nsocket_path = "%s/s.sock"\n' "$work/seq" "$long_dir" >"$work/longsock.toml"
+same_refusal "check-config = run: socket path over 107 bytes" "longsock.toml:6: key 'status.socket_path': must be 1..107 bytes" "$work/longsock.toml"
+printf '[replay]\nsequence_dir = "%s"\n[status]\nenabled = false\n[shm]\nname = "/travd\\u0000map"\n' "$work/seq" >"$work/nulshm.toml"
+same_refusal "check-config = run: NUL in the shm name" "nulshm.toml:6: key 'shm.name': must not contain a NUL" "$work/nulshm.toml"
+printf '[replay]\nsequence_dir = "%s"\n[status]\nenabled = false\n[shm]\nenabled = false\n[udp]\nenabled = true\nhost = "motor.local"\n' "$work/seq" >"$work/udphost.toml"
+same_refusal "check-config = run: UDP host not numeric" "udphost.toml:9: key 'udp.host': not a numeric IPv4/IPv6 address" "$work/udphost.toml"
+printf '[daemon]\nsource = "replay"\n[status]\nenabled = false\n[shm]\nenabled = false\n' >"$work/noseqdir.toml"
+same_refusal "check-config = run: replay without sequence_dir" "noseqdir.toml:2: key 'daemon.source': replay.sequence_dir must name" "$work/noseqdir.toml"
+printf '[replay]\nsequence_dir = "%s"\n[daemon]\ngravity = "imu"\n[pose]\nsource = "none"\n[can]\ninterface = "can0123456789012"\n[status]\nenabled = false\n[shm]\nenabled = false\n' "$work/seq" >"$work/canname.toml"
+same_refusal "check-config = run: CAN interface name over 15 bytes" "canname.toml:8: key 'can.interface'" "$work/canname.toml"
 
 # `travd run` start-up errors: loud, named, exit 2, before anything is served.
 printf '[daemon]\n\nsource = "usb"\n' >"$work/badsource.toml"

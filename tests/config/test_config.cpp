@@ -216,6 +216,14 @@ TEST_CASE("every shipped config file loads", "[config]") {
   for (const std::string& file : files) {
     INFO(file);
     CHECK_NOTHROW(travd::load_config(file));
+    // The daemon's configs are ones `travd run` starts from; default.toml
+    // (every key at its default) has the replay source without a sequence.
+    if (std::filesystem::path(file).filename() == "default.toml") {
+      CHECK_THAT(input_error_message([&] { travd::load_daemon_config(file); }),
+                 StartsWith(file + ":") && Contains("key 'replay.sequence_dir': replay.sequence_dir must name"));
+    } else {
+      CHECK_NOTHROW(travd::load_daemon_config(file));
+    }
   }
 }
 
@@ -293,6 +301,62 @@ TEST_CASE("daemon tables refuse bad choices, names, axes and combinations", "[co
              StartsWith(prefix(2, "daemon.gravity_fallback")));
   CHECK_THAT(error_for("[kinect]\ninitial_backoff_s = 10\nmax_backoff_s = 5\n"),
              StartsWith(prefix(2, "kinect.initial_backoff_s")));
+}
+
+TEST_CASE("string keys refuse what the daemon would refuse or cut short when it opens them", "[config]") {
+  // A NUL in any string: the C call would stop there and use another name.
+  CHECK_THAT(error_for("[shm]\nname = \"/travd\\u0000map\"\n"),
+             StartsWith(prefix(2, "shm.name")) && Contains("NUL") && Contains("\\u0000"));
+  CHECK_THAT(error_for("[replay]\nsequence_dir = \"a\\u0000b\"\n"), StartsWith(prefix(2, "replay.sequence_dir")));
+  CHECK_THAT(error_for("[udp]\nhost = \"127.0.0.1\\u0000x\"\n"), StartsWith(prefix(2, "udp.host")) && Contains("NUL"));
+  // The status socket's path fits sockaddr_un: 107 bytes and its NUL.
+  const std::string path107 = "/tmp/" + std::string(102, 's');
+  CHECK(travd::parse_config("[status]\nsocket_path = \"" + path107 + "\"\n", kSource).status.socket_path == path107);
+  CHECK_THAT(error_for("[status]\nsocket_path = \"" + path107 + "x\"\n"),
+             StartsWith(prefix(2, "status.socket_path")) && Contains("1..107 bytes") && Contains("got 108"));
+  CHECK_THAT(error_for("[status]\nsocket_path = \"\"\n"), StartsWith(prefix(2, "status.socket_path")));
+  // Hosts are numeric (no DNS at start-up), for the sender and the receiver.
+  const TravdConfig numeric =
+      travd::parse_config("[udp]\nhost = \"::1\"\n[pose]\nudp_listen_host = \"0.0.0.0\"\n", kSource);
+  CHECK(numeric.udp.host == "::1");
+  CHECK(numeric.pose.udp_listen_host == "0.0.0.0");
+  CHECK_THAT(error_for("[udp]\nhost = \"motor.local\"\n"),
+             StartsWith(prefix(2, "udp.host")) && Contains("not a numeric IPv4/IPv6 address") &&
+                 Contains("'motor.local'"));
+  CHECK_THAT(error_for("[pose]\nudp_listen_host = \"localhost\"\n"),
+             StartsWith(prefix(2, "pose.udp_listen_host")) && Contains("not a numeric"));
+  CHECK_THAT(error_for("[udp]\nhost = \"\"\n"), StartsWith(prefix(2, "udp.host")) && Contains("empty"));
+  // A CAN interface name fits ifreq: 15 characters and its NUL.
+  CHECK(travd::parse_config("[can]\ninterface = \"can012345678901\"\n", kSource).can.interface_name.size() == 15);
+  CHECK_THAT(error_for("[can]\ninterface = \"can0123456789012\"\n"),
+             StartsWith(prefix(2, "can.interface")) && Contains("1..15 characters"));
+}
+
+TEST_CASE("the daemon's config also needs what only the daemon uses", "[config]") {
+  const auto daemon_error = [](const std::string& text) {
+    return input_error_message([&] { travd::parse_daemon_config(text, kSource); });
+  };
+  // The offline commands take their sequence on the command line ...
+  CHECK(travd::parse_config("[daemon]\nsource = \"replay\"\n", kSource).replay.sequence_dir.empty());
+  // ... the daemon's replay source from the file: refused at the key the file sets.
+  CHECK_THAT(daemon_error("[label]\nmax_step_m = 0.1\n[daemon]\nsource = \"replay\"\n"),
+             StartsWith(prefix(4, "daemon.source")) && Contains("replay.sequence_dir must name a TUM-layout sequence"));
+  CHECK_THAT(daemon_error("[replay]\nsequence_dir = \"\"\n[daemon]\nsource = \"replay\"\n"),
+             StartsWith(prefix(2, "replay.sequence_dir")));
+  // Setting neither: the default source, so the file alone is named.
+  CHECK_THAT(daemon_error(""), StartsWith(kSource + ": key 'replay.sequence_dir': "));
+  CHECK(travd::parse_daemon_config("[replay]\nsequence_dir = \"seq\"\n", kSource).replay.sequence_dir == "seq");
+  // A live camera needs no sequence.
+  CHECK_NOTHROW(travd::parse_daemon_config(
+      "[daemon]\nsource = \"kinect\"\ngravity = \"kinect\"\n[pose]\nsource = \"none\"\n", kSource));
+  // Everything parse_config refuses, the daemon's config refuses the same way.
+  CHECK(daemon_error("[grid]\ncell_m = 9\n") == error_for("[grid]\ncell_m = 9\n"));
+  // load_daemon_config names the file.
+  travd::test::TempDir tmp;
+  const std::string path = tmp.write("run.toml", "[daemon]\nsource = \"replay\"\n");
+  CHECK_NOTHROW(travd::load_config(path));
+  CHECK_THAT(input_error_message([&] { travd::load_daemon_config(path); }),
+             StartsWith(path + ":2: key 'daemon.source': "));
 }
 
 TEST_CASE("rotation_from_axes builds the signed permutation", "[config]") {
