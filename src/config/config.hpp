@@ -32,13 +32,16 @@
 //     address, a CAN interface name over 15 bytes
 //   * an unreadable file                 "FILE: cannot open ..."
 // parse_daemon_config/load_daemon_config also refuse what only the daemon
-// needs (daemon.source = "replay" without replay.sequence_dir); `travd run`
+// needs (daemon.source = "replay" without replay.sequence_dir; with
+// daemon.source = "kinect", [normals] the normals stage would refuse for the
+// [kinect] intrinsics); `travd run`
 // and `travd check-config` both call them, so check-config passes what run
 // starts from, as far as the file's text decides it (whether the sequence,
 // the device or the socket's directory exist is found when run opens them).
 // The accepted ranges include every stage constructor's config-only
 // preconditions; limits that also depend on the camera (the normals'
-// exactness bound on field of view x max_depth_m) are left to the stage.
+// exactness bound on field of view x max_depth_m) are left to the stage,
+// except for the Kinect source, whose camera is in the file (above).
 #pragma once
 
 #include <array>

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <optional>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 
@@ -85,6 +86,20 @@ const std::array kDaemonRelations = {
              [](const TravdConfig& c) -> std::string {
                if (c.daemon.source != DepthSourceKind::kReplay || !c.replay.sequence_dir.empty()) return {};
                return "replay.sequence_dir must name a TUM-layout sequence when daemon.source = \"replay\"";
+             }},
+    Relation{{"daemon.source", "normals.max_depth_m"},
+             [](const TravdConfig& c) -> std::string {
+               // The Kinect's camera is the [kinect] intrinsics, so the normals'
+               // exactness bound (field of view x max_depth_m) is known from the
+               // file; a replay's camera is the sequence's, checked when run opens it.
+               if (c.daemon.source != DepthSourceKind::kKinect) return {};
+               try {
+                 check_normals_config(c.normals, c.kinect.intrinsics);
+               } catch (const std::invalid_argument& e) {
+                 return "daemon.source = \"kinect\": [normals] (normals.max_depth_m " +
+                        format_number(c.normals.max_depth_m) + " m) unusable with the [kinect] intrinsics: " + e.what();
+               }
+               return {};
              }},
 };
 

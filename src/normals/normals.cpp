@@ -273,6 +273,10 @@ class ScalarKernel {
 
 }  // namespace
 
+void check_normals_config(const NormalsConfig& config, const Intrinsics& intrinsics) {
+  check_config(config, intrinsics);
+}
+
 // ---------------------------------------------------------------------------
 
 struct NormalEstimator::Impl {

@@ -79,6 +79,12 @@ enum class NormalsPath : std::uint8_t {
             // least 8 pixels wide, else falls back to kScalar
 };
 
+// The constructor's check of config against a camera: throws
+// std::invalid_argument as NormalEstimator would. The config loader runs it
+// for the Kinect source (whose intrinsics are config keys), so `travd
+// check-config` refuses what the daemon's normals stage would.
+void check_normals_config(const NormalsConfig& config, const Intrinsics& intrinsics);
+
 class NormalEstimator {
  public:
   // Throws std::invalid_argument when the config or intrinsics are outside the

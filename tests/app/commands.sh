@@ -112,6 +112,8 @@ printf '[daemon]\nsource = "replay"\n[status]\nenabled = false\n[shm]\nenabled =
 same_refusal "check-config = run: replay without sequence_dir" "noseqdir.toml:2: key 'daemon.source': replay.sequence_dir must name" "$work/noseqdir.toml"
 printf '[replay]\nsequence_dir = "%s"\n[daemon]\ngravity = "imu"\n[pose]\nsource = "none"\n[can]\ninterface = "can0123456789012"\n[status]\nenabled = false\n[shm]\nenabled = false\n' "$work/seq" >"$work/canname.toml"
 same_refusal "check-config = run: CAN interface name over 15 bytes" "canname.toml:8: key 'can.interface'" "$work/canname.toml"
+printf '[daemon]\nsource = "kinect"\ngravity = "kinect"\n[pose]\nsource = "none"\n[kinect]\nfx_px = 100\nfy_px = 100\n[normals]\nmax_depth_m = 10\n' >"$work/wideview.toml"
+same_refusal "check-config = run: normals unusable with the Kinect's intrinsics" "wideview.toml:2: key 'daemon.source'.*\[kinect\] intrinsics" "$work/wideview.toml"
 
 # `travd run` start-up errors: loud, named, exit 2, before anything is served.
 printf '[daemon]\n\nsource = "usb"\n' >"$work/badsource.toml"

@@ -349,6 +349,13 @@ TEST_CASE("the daemon's config also needs what only the daemon uses", "[config]"
   // A live camera needs no sequence.
   CHECK_NOTHROW(travd::parse_daemon_config(
       "[daemon]\nsource = \"kinect\"\ngravity = \"kinect\"\n[pose]\nsource = \"none\"\n", kSource));
+  // A Kinect's camera is in the file: the normals must be exact on it.
+  const std::string kinect = "[daemon]\nsource = \"kinect\"\ngravity = \"kinect\"\n[pose]\nsource = \"none\"\n";
+  const std::string wide = kinect + "[kinect]\nfx_px = 100\nfy_px = 100\n[normals]\nmax_depth_m = 10\n";
+  CHECK_NOTHROW(travd::parse_config(wide, kSource));
+  CHECK_THAT(daemon_error(wide), StartsWith(prefix(2, "daemon.source")) &&
+                                     Contains("unusable with the [kinect] intrinsics") && Contains("exact integral images"));
+  CHECK_NOTHROW(travd::parse_daemon_config(kinect + "[normals]\nmax_depth_m = 10\nmax_half_window_px = 16\n", kSource));
   // Everything parse_config refuses, the daemon's config refuses the same way.
   CHECK(daemon_error("[grid]\ncell_m = 9\n") == error_for("[grid]\ncell_m = 9\n"));
   // load_daemon_config names the file.
