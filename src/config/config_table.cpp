@@ -37,6 +37,9 @@ constexpr Range open_closed(double lo, double hi) { return {lo, hi, true, false}
 constexpr Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
 constexpr Range open_open(double lo, double hi) { return {lo, hi, true, true}; }
 
+// shm/shm_map.hpp's rule, the one ShmMapWriter applies.
+std::string valid_shm_name(const std::string& value) { return shm_name_problem(value); }
+
 // The rules below are the ones `travd run` meets when it opens the socket
 // or interface, checked here so that `travd check-config` refuses the same
 // files (no NUL byte reaches them: the loader refuses it in every string key).
@@ -265,7 +268,7 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_KEY(odometry, min_frame_interval_s), open_closed(0.0, 10.0), "s", "shortest interval the jump rates are computed over"},
     // [shm]
     Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
-    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", shm_name_problem},
+    Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", valid_shm_name},
     Field{TRAVD_CONFIG_KEY(shm, width_cells), closed(1, 8192), "cells", "window width (x), centred on the camera"},
     Field{TRAVD_CONFIG_KEY(shm, height_cells), closed(1, 8192), "cells", "window height (y)"},
     Field{TRAVD_CONFIG_KEY(shm, mode), closed(0, 0777), "octal", "permission bits of the segment"},
