@@ -18,7 +18,6 @@ namespace travd {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr int kDefaultWatchPeriodMs = 1000;
 constexpr int kMaxWatchPeriodMs = 60000;
 constexpr int kIdlePollMs = 1000;
@@ -28,6 +27,28 @@ std::string errno_text(int error) { return std::string(std::strerror(error)) + "
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);
   fd = -1;
+}
+
+// The directory part of a socket path ("." for a bare name).
+std::string directory_of(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+// At most max_bytes of a valid UTF-8 string, cut at a character boundary
+// (nlohmann::json refuses to dump a string cut inside a character).
+std::string_view utf8_prefix(std::string_view text, std::size_t max_bytes) {
+  if (text.size() <= max_bytes) return text;
+  std::size_t end = max_bytes;
+  while (end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0u) == 0x80u) --end;
+  return text.substr(0, end);
+}
+
+std::string seconds_text(int ms) {
+  const int tenths = (ms + 50) / 100;
+  return std::to_string(tenths / 10) + (tenths % 10 != 0 ? "." + std::to_string(tenths % 10) : "") + " s";
 }
 
 }  // namespace
@@ -42,6 +63,12 @@ struct StatusServer::Client {
   int watch_period_ms = 0;  // 0 = not watching
   Clock::time_point next_watch{};
   int consecutive_dropped = 0;
+  // Timeouts (see the header): the last complete request (or the connect),
+  // the first byte of the unfinished request line, the last byte a closing
+  // connection took.
+  Clock::time_point last_request{};
+  Clock::time_point partial_since{};
+  Clock::time_point closing_progress{};
 
   [[nodiscard]] std::size_t pending() const { return output.size() - output_sent; }
 };
@@ -49,12 +76,14 @@ struct StatusServer::Client {
 nlohmann::json to_json(const StatusSocketCounters& c) {
   return {{"clients", c.clients},
           {"clients_accepted", c.clients_accepted},
-          {"clients_refused", c.clients_refused},
+          {"clients_evicted", c.clients_evicted},
           {"requests", c.requests},
           {"errors", c.errors},
           {"dropped_updates", c.dropped_updates},
           {"disconnected_slow_clients", c.disconnected_slow_clients},
-          {"disconnected_long_lines", c.disconnected_long_lines}};
+          {"disconnected_long_lines", c.disconnected_long_lines},
+          {"disconnected_idle", c.disconnected_idle},
+          {"disconnected_stalled_requests", c.disconnected_stalled_requests}};
 }
 
 StatusServer::StatusServer(StatusServerConfig config) : config_(std::move(config)) {}
@@ -69,12 +98,14 @@ StatusSocketCounters StatusServer::counters() const {
   StatusSocketCounters c;
   c.clients = counters_.clients.load(std::memory_order_relaxed);
   c.clients_accepted = counters_.clients_accepted.load(std::memory_order_relaxed);
-  c.clients_refused = counters_.clients_refused.load(std::memory_order_relaxed);
+  c.clients_evicted = counters_.clients_evicted.load(std::memory_order_relaxed);
   c.requests = counters_.requests.load(std::memory_order_relaxed);
   c.errors = counters_.errors.load(std::memory_order_relaxed);
   c.dropped_updates = counters_.dropped_updates.load(std::memory_order_relaxed);
   c.disconnected_slow_clients = counters_.disconnected_slow_clients.load(std::memory_order_relaxed);
   c.disconnected_long_lines = counters_.disconnected_long_lines.load(std::memory_order_relaxed);
+  c.disconnected_idle = counters_.disconnected_idle.load(std::memory_order_relaxed);
+  c.disconnected_stalled_requests = counters_.disconnected_stalled_requests.load(std::memory_order_relaxed);
   return c;
 }
 
@@ -88,6 +119,21 @@ void StatusServer::start() {
                                std::to_string(sizeof(address.sun_path) - 1) + " bytes");
   }
   std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+
+  // Whoever may write the directory may replace the socket's name by a link to
+  // any file of theirs choosing: refuse a directory open to everyone unless it
+  // is sticky (then only the name's owner may rename or remove it).
+  const std::string directory = directory_of(path);
+  struct stat parent{};
+  if (::stat(directory.c_str(), &parent) != 0) {
+    throw InputError(path, "socket directory '" + directory + "': cannot stat: " + errno_text(errno));
+  }
+  if (!S_ISDIR(parent.st_mode)) throw InputError(path, "socket directory '" + directory + "' is not a directory");
+  if ((parent.st_mode & S_IWOTH) != 0 && (parent.st_mode & S_ISVTX) == 0) {
+    throw InputError(path, "socket directory '" + directory +
+                               "' is writable by others and not sticky; refusing it (anyone could replace the "
+                               "socket): use a directory travd owns, e.g. /run/travd (systemd RuntimeDirectory=)");
+  }
 
   struct stat existing{};
   if (::lstat(path.c_str(), &existing) == 0) {
@@ -110,11 +156,17 @@ void StatusServer::start() {
     close_fd(wake_write_fd_);
     throw InputError(path, std::string(what) + ": " + errno_text(error));
   };
-  if (::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) fail("bind");
-  if (::chmod(path.c_str(), static_cast<mode_t>(config_.socket_mode & 07777u)) != 0) {
-    ::unlink(path.c_str());
-    fail("chmod");
-  }
+  // bind() creates the file with 0777 & ~umask: with the umask set to the
+  // complement of the mode, the file is born with exactly socket_mode, and no
+  // later call names the path (a chmod after bind would follow whatever the
+  // name points to by then). The previous umask is restored at once.
+  const mode_t mode = static_cast<mode_t>(config_.socket_mode & 0777u);
+  const mode_t previous_umask = ::umask(static_cast<mode_t>(~mode & 0777u));
+  const int bound = ::bind(listen_fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address));
+  const int bind_errno = errno;
+  ::umask(previous_umask);
+  errno = bind_errno;
+  if (bound != 0) fail("bind");
   if (::listen(listen_fd_, 64) != 0) {
     ::unlink(path.c_str());
     fail("listen");
@@ -146,7 +198,33 @@ void StatusServer::stop() {
 
 std::string StatusServer::error_line(std::string_view message) {
   counters_.errors.fetch_add(1, std::memory_order_relaxed);
-  return nlohmann::json{{"error", message}}.dump() + "\n";
+  // replace: a message can carry client bytes; an exception here would end the thread.
+  return nlohmann::json{{"error", message}}.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+void StatusServer::close_with_error(Client& client, std::string_view message) {
+  if (client.close_after_flush || client.dead) return;
+  // Past max_output_bytes by one short line at most: the client must be told.
+  client.output += error_line(message);
+  client.close_after_flush = true;
+  client.input.clear();
+  client.closing_progress = Clock::now();
+}
+
+void StatusServer::evict(Client& client) {
+  counters_.clients_evicted.fetch_add(1, std::memory_order_relaxed);
+  // Finish the line being sent (never cut a reply in two), drop the rest, then
+  // say why, in one non-blocking send: the slot is needed now.
+  std::size_t keep = client.output_sent;
+  if (keep > 0 && client.output[keep - 1] != '\n') {
+    const std::size_t newline = client.output.find('\n', keep);
+    keep = newline == std::string::npos ? client.output.size() : newline + 1;
+  }
+  const std::string last = client.output.substr(client.output_sent, keep - client.output_sent) +
+                           error_line("evicted: all " + std::to_string(config_.max_clients) +
+                                      " status connections were taken and this one had been idle longest");
+  [[maybe_unused]] const ssize_t sent = ::send(client.fd, last.data(), last.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+  client.dead = true;
 }
 
 std::string StatusServer::status_line() {
@@ -164,10 +242,14 @@ std::string StatusServer::status_line() {
 }
 
 void StatusServer::queue_reply(Client& client, const std::string& line) {
+  if (client.close_after_flush) return;  // closing: no more answers
   if (client.pending() + line.size() > config_.max_output_bytes) {
-    // A reply we owe does not fit: the client asked and does not read.
+    // A reply we owe does not fit: the client asks (pipelines) and does not
+    // read. It gets the replies queued so far, then why it is cut off.
     counters_.disconnected_slow_clients.fetch_add(1, std::memory_order_relaxed);
-    client.dead = true;
+    close_with_error(client, "replies not read: " + std::to_string(client.pending()) +
+                                 " bytes of replies are waiting (limit " + std::to_string(config_.max_output_bytes) +
+                                 "); closing");
     return;
   }
   client.output += line;
@@ -178,7 +260,8 @@ bool StatusServer::queue_watch_update(Client& client, const std::string& line) {
     counters_.dropped_updates.fetch_add(1, std::memory_order_relaxed);
     if (++client.consecutive_dropped >= config_.max_consecutive_dropped_updates) {
       counters_.disconnected_slow_clients.fetch_add(1, std::memory_order_relaxed);
-      client.dead = true;
+      close_with_error(client, "updates not read: " + std::to_string(client.consecutive_dropped) +
+                                   " watch updates in a row did not fit; closing");
     }
     return false;
   }
@@ -229,7 +312,11 @@ void StatusServer::handle_line(Client& client, std::string_view line) {
     reply["cells"] = encode_base64(snapshot->cell_states.data(), snapshot->cell_states.size());
     return queue_reply(client, reply.dump() + "\n");
   }
-  queue_reply(client, error_line("unknown cmd \"" + cmd + "\""));
+  // Echo a bounded prefix: the reply must not cost what the request did.
+  const std::string_view shown = utf8_prefix(cmd, kMaxEchoedCmdBytes);
+  const std::string shown_note =
+      shown.size() < cmd.size() ? "...\" (" + std::to_string(cmd.size()) + " bytes)" : std::string("\"");
+  queue_reply(client, error_line("unknown cmd \"" + std::string(shown) + shown_note));
 }
 
 void StatusServer::read_client(Client& client) {
@@ -245,22 +332,25 @@ void StatusServer::read_client(Client& client) {
       if (errno != EAGAIN && errno != EWOULDBLOCK) client.dead = true;
       return;
     }
+    const Clock::time_point now = Clock::now();
+    if (client.input.empty()) client.partial_since = now;
     client.input.append(buffer.data(), static_cast<std::size_t>(got));
     std::size_t start = 0;
     for (std::size_t newline = client.input.find('\n'); newline != std::string::npos;
          newline = client.input.find('\n', start)) {
       if (newline - start > config_.max_request_bytes) break;
+      client.last_request = now;
       handle_line(client, std::string_view(client.input).substr(start, newline - start));
       start = newline + 1;
-      if (client.dead) return;
+      if (client.dead || client.close_after_flush) return;
     }
     client.input.erase(0, start);
+    // What is left is one unfinished line: its clock starts with its first byte.
+    if (start > 0) client.partial_since = now;
     const std::size_t partial = client.input.find('\n');
     if ((partial == std::string::npos ? client.input.size() : partial) > config_.max_request_bytes) {
       counters_.disconnected_long_lines.fetch_add(1, std::memory_order_relaxed);
-      client.input.clear();
-      client.output += error_line("request line too long");
-      client.close_after_flush = true;
+      close_with_error(client, "request line too long");
       return;
     }
   }
@@ -276,6 +366,7 @@ void StatusServer::flush_client(Client& client) {
       break;
     }
     client.output_sent += static_cast<std::size_t>(sent);
+    if (sent > 0) client.closing_progress = Clock::now();
   }
   if (client.pending() == 0) {
     client.output.clear();
@@ -291,18 +382,60 @@ void StatusServer::accept_clients() {
   for (;;) {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) return;  // EAGAIN, or a transient error (EMFILE, ECONNABORTED): retry on next poll
-    if (static_cast<int>(clients_.size()) >= config_.max_clients) {
-      counters_.clients_refused.fetch_add(1, std::memory_order_relaxed);
-      const std::string line = error_line("too many clients");
-      [[maybe_unused]] const ssize_t sent = ::send(fd, line.data(), line.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
-      ::close(fd);
-      continue;
+    // Full: the newcomer is the operator as likely as anyone, so the slot goes
+    // to it and the connection that has gone longest without asking leaves
+    // (one already closing first: it is leaving anyway). Dead clients are
+    // removed at the end of the round; they hold no slot.
+    Client* victim = nullptr;
+    int live = 0;
+    for (const auto& client : clients_) {
+      if (client->dead) continue;
+      ++live;
+      if (victim == nullptr || (client->close_after_flush && !victim->close_after_flush) ||
+          (client->close_after_flush == victim->close_after_flush && client->last_request < victim->last_request)) {
+        victim = client.get();
+      }
     }
+    if (live >= config_.max_clients && victim != nullptr) evict(*victim);
     auto client = std::make_unique<Client>();
     client->fd = fd;
+    client->last_request = Clock::now();
     clients_.push_back(std::move(client));
     counters_.clients_accepted.fetch_add(1, std::memory_order_relaxed);
-    counters_.clients.store(clients_.size(), std::memory_order_relaxed);
+  }
+}
+
+StatusServer::Clock::time_point StatusServer::next_deadline(const Client& client) const {
+  const auto request_timeout = std::chrono::milliseconds(config_.request_timeout_ms);
+  if (client.close_after_flush) return client.closing_progress + request_timeout;
+  Clock::time_point deadline = Clock::time_point::max();
+  if (!client.input.empty()) deadline = client.partial_since + request_timeout;
+  if (client.watch_period_ms <= 0) {
+    deadline = std::min(deadline, client.last_request + std::chrono::milliseconds(config_.idle_timeout_ms));
+  } else {
+    deadline = std::min(deadline, client.next_watch);
+  }
+  return deadline;
+}
+
+void StatusServer::enforce_timeouts(Clock::time_point now) {
+  const auto request_timeout = std::chrono::milliseconds(config_.request_timeout_ms);
+  for (auto& client : clients_) {
+    if (client->dead) continue;
+    if (client->close_after_flush) {
+      // It was told; if it will not take the last lines, it goes without them.
+      if (now - client->closing_progress >= request_timeout) client->dead = true;
+      continue;
+    }
+    if (!client->input.empty() && now - client->partial_since >= request_timeout) {
+      counters_.disconnected_stalled_requests.fetch_add(1, std::memory_order_relaxed);
+      close_with_error(*client, "request timeout: a request line must end with a newline within " +
+                                    seconds_text(config_.request_timeout_ms) + "; closing");
+    } else if (client->watch_period_ms <= 0 &&
+               now - client->last_request >= std::chrono::milliseconds(config_.idle_timeout_ms)) {
+      counters_.disconnected_idle.fetch_add(1, std::memory_order_relaxed);
+      close_with_error(*client, "idle timeout: no request for " + seconds_text(config_.idle_timeout_ms) + "; closing");
+    }
   }
 }
 
@@ -312,8 +445,9 @@ void StatusServer::run() {
     const Clock::time_point now = Clock::now();
     int timeout_ms = kIdlePollMs;
     for (const auto& client : clients_) {
-      if (client->watch_period_ms <= 0) continue;
-      const auto until = std::chrono::ceil<std::chrono::milliseconds>(client->next_watch - now).count();
+      const Clock::time_point deadline = next_deadline(*client);
+      if (deadline - now >= std::chrono::milliseconds(kIdlePollMs)) continue;
+      const auto until = std::chrono::ceil<std::chrono::milliseconds>(deadline - now).count();
       timeout_ms = std::min(timeout_ms, static_cast<int>(std::max<std::int64_t>(0, until)));
     }
     fds.clear();
@@ -340,9 +474,12 @@ void StatusServer::run() {
 
     // Watch updates: one serialisation per round shared by every due watcher.
     const Clock::time_point after = Clock::now();
+    enforce_timeouts(after);
     std::optional<std::string> update;
     for (auto& client : clients_) {
-      if (client->dead || client->watch_period_ms <= 0 || client->next_watch > after) continue;
+      if (client->dead || client->close_after_flush || client->watch_period_ms <= 0 || client->next_watch > after) {
+        continue;
+      }
       if (!update) update = status_line();
       queue_watch_update(*client, *update);
       client->next_watch += std::chrono::milliseconds(client->watch_period_ms);

@@ -19,6 +19,26 @@
 //    do not fit are dropped (counted) and a client whose buffer stays full is
 //    disconnected (counted). Request lines longer than max_request_bytes get an
 //    error line and the connection is closed.
+//  - A client can never lock the operator out (a hostile or broken process on
+//    the same host holding every slot): a connection that sends no request for
+//    idle_timeout_ms (watchers excepted: they are being served), or leaves a
+//    request line unfinished for request_timeout_ms (one byte every so often),
+//    gets an error line and is closed; and when all max_clients slots are
+//    taken a new connection is still served: the connection that has gone
+//    longest without sending a request is evicted with an error line. Every
+//    disconnection the client did not ask for is preceded by an error line
+//    (best effort: a client that does not read may never see it) and
+//    counted.
+//
+// The socket file (start()): its directory must not be writable by others
+// unless it has the sticky bit (else anyone could rename another file over
+// the socket's name, and whatever travd then does to that name hits their
+// file). The mode is applied by bind() itself (the umask is set to the
+// complement of socket_mode around it), never by a chmod of the path
+// afterwards: between bind and chmod a path can be made to point elsewhere.
+// umask is per process, so start() must run before any thread that creates
+// files (the daemon starts it before its pipeline threads; the sensor threads
+// running then create none).
 //
 // Protocol (newline-delimited JSON; every request is one JSON object on one
 // line, every reply is one compact JSON object on one line):
@@ -41,10 +61,22 @@
 //                                       map y (as in travd_shm.h), plus any
 //                                       extra keys the provider sets.
 //   anything else / invalid JSON     -> {"error":"..."}; the connection stays
-//                                       usable.
-//   Too many clients                 -> {"error":"too many clients"} then close.
+//                                       usable. An unknown cmd is echoed back
+//                                       cut to kMaxEchoedCmdBytes.
+//   All max_clients slots taken      -> the longest-idle connection gets
+//                                       {"error":"evicted: ..."} and is closed;
+//                                       the new one is served.
 //   Request line > max_request_bytes -> {"error":"request line too long"} then
 //                                       close.
+//   No request for idle_timeout_ms   -> {"error":"idle timeout: ..."} then close
+//                                       (not while watching).
+//   Request line unfinished after
+//   request_timeout_ms               -> {"error":"request timeout: ..."} then
+//                                       close.
+//   Replies not read (a reply does
+//   not fit max_output_bytes)        -> {"error":"replies not read: ..."} after
+//                                       the replies already queued, then close.
+//   A closing connection that reads nothing for request_timeout_ms is dropped.
 #pragma once
 
 #include <atomic>
@@ -100,17 +132,29 @@ struct StatusServerConfig {
   // A watching client whose output buffer was full for this many updates in a
   // row is disconnected: it is not reading, so it is not watching.
   int max_consecutive_dropped_updates = 8;
+  // A connection that sends no request for this long is closed (a watcher
+  // is exempt). travctl connects, asks and closes within milliseconds; a
+  // person typing into socat has a minute.
+  int idle_timeout_ms = 60'000;
+  // A request line must be complete this long after its first byte, and a
+  // connection being closed must take its last lines within this long.
+  int request_timeout_ms = 5'000;
 };
+
+// Longest unknown command name echoed back in an error reply.
+inline constexpr std::size_t kMaxEchoedCmdBytes = 64;
 
 struct StatusSocketCounters {
   std::uint64_t clients = 0;           // connected now
   std::uint64_t clients_accepted = 0;  // since start
-  std::uint64_t clients_refused = 0;   // over max_clients
+  std::uint64_t clients_evicted = 0;   // longest-idle connections closed to make room for a new one
   std::uint64_t requests = 0;
   std::uint64_t errors = 0;            // error replies sent
   std::uint64_t dropped_updates = 0;   // watch updates that did not fit a client buffer
-  std::uint64_t disconnected_slow_clients = 0;
+  std::uint64_t disconnected_slow_clients = 0;  // not reading their replies or updates
   std::uint64_t disconnected_long_lines = 0;
+  std::uint64_t disconnected_idle = 0;              // no request for idle_timeout_ms
+  std::uint64_t disconnected_stalled_requests = 0;  // request line unfinished after request_timeout_ms
 };
 nlohmann::json to_json(const StatusSocketCounters& counters);
 
@@ -129,8 +173,9 @@ class StatusServer {
   void set_config_text(std::string text);
 
   // Binds the socket (replacing a stale socket file, refusing any other kind
-  // of file) and starts the server thread. Throws InputError naming the path
-  // and the errno text on failure; no thread is left running then.
+  // of file, and a directory others may write without the sticky bit) with
+  // socket_mode, and starts the server thread. Throws InputError naming the
+  // path and the errno text on failure; no thread is left running then.
   void start();
   // Wakes the thread, closes every client, removes the socket file, joins.
   // Idempotent; returns within a poll wake-up (well under 100 ms).
@@ -141,6 +186,7 @@ class StatusServer {
   [[nodiscard]] const StatusServerConfig& config() const { return config_; }
 
  private:
+  using Clock = std::chrono::steady_clock;
   struct Client;
   void run();
   void accept_clients();
@@ -148,6 +194,10 @@ class StatusServer {
   void handle_line(Client& client, std::string_view line);
   void queue_reply(Client& client, const std::string& line);
   bool queue_watch_update(Client& client, const std::string& line);
+  void close_with_error(Client& client, std::string_view message);
+  void evict(Client& client);
+  void enforce_timeouts(Clock::time_point now);
+  [[nodiscard]] Clock::time_point next_deadline(const Client& client) const;
   void flush_client(Client& client);
   std::string status_line();
   std::string error_line(std::string_view message);
@@ -163,8 +213,9 @@ class StatusServer {
   std::vector<std::unique_ptr<Client>> clients_;
 
   struct AtomicCounters {
-    std::atomic<std::uint64_t> clients{0}, clients_accepted{0}, clients_refused{0}, requests{0},
-        errors{0}, dropped_updates{0}, disconnected_slow_clients{0}, disconnected_long_lines{0};
+    std::atomic<std::uint64_t> clients{0}, clients_accepted{0}, clients_evicted{0}, requests{0}, errors{0},
+        dropped_updates{0}, disconnected_slow_clients{0}, disconnected_long_lines{0}, disconnected_idle{0},
+        disconnected_stalled_requests{0};
   };
   AtomicCounters counters_;
 };

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/error.hpp"
 #include "status/status_server.hpp"
 
 namespace {
@@ -261,7 +262,8 @@ TEST_CASE("a watching client that never reads does not stall others and is event
     const auto reply = other.request({{"cmd", "status"}}, 1000);
     const auto elapsed = Clock::now() - start;
     REQUIRE(reply);
-    CHECK(elapsed < std::chrono::milliseconds(100));
+    // A blocked server would not answer at all; 500 ms leaves room for a loaded machine.
+    CHECK(elapsed < std::chrono::milliseconds(500));
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   REQUIRE(hog.closed_by_server(3000));
@@ -315,7 +317,18 @@ TEST_CASE("an over-long request line gets an error and the connection is closed"
   CHECK(nlohmann::json::parse(*reply).contains("config"));
 }
 
-TEST_CASE("connections over max_clients get an error line and are closed", "[status]") {
+// Waits (bounded) until the server has accepted `count` connections in all.
+bool accepted_at_least(const travd::StatusServer& server, std::uint64_t count, int timeout_ms = 5000) {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (server.counters().clients_accepted < count) {
+    if (Clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
+
+TEST_CASE("when every slot is taken the operator still gets in: the longest-idle connection is evicted",
+          "[status]") {
   TempDir dir;
   auto config = config_in(dir);
   config.max_clients = 3;
@@ -324,24 +337,150 @@ TEST_CASE("connections over max_clients get an error line and are closed", "[sta
   std::vector<std::unique_ptr<Client>> clients;
   for (int i = 0; i < 3; ++i) {
     clients.push_back(std::make_unique<Client>(config.socket_path));
-    REQUIRE(clients.back()->request({{"cmd", "config"}}));  // makes sure it was accepted
+    REQUIRE(clients.back()->request({{"cmd", "config"}}));  // in this order: 0 is the longest idle
   }
-  Client extra(config.socket_path);
-  const auto line = extra.read_line();
-  REQUIRE(line);
-  CHECK(nlohmann::json::parse(*line)["error"] == "too many clients");
-  CHECK(extra.closed_by_server());
-  CHECK(server.counters().clients_refused == 1u);
+  REQUIRE(clients[1]->request({{"cmd", "config"}}));
 
-  clients.pop_back();  // frees a slot
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  Client later(config.socket_path);
-  CHECK(later.request({{"cmd", "config"}}));
+  Client operator_client(config.socket_path);
+  const auto reply = operator_client.request({{"cmd", "config"}});
+  REQUIRE(reply);
+  CHECK(reply->contains("config"));
+  const auto line = clients[0]->read_line();
+  REQUIRE(line);
+  CHECK_THAT(nlohmann::json::parse(*line)["error"].get<std::string>(), Catch::StartsWith("evicted:"));
+  CHECK(clients[0]->closed_by_server());
+  CHECK(clients[1]->request({{"cmd", "config"}}));
+  CHECK(clients[2]->request({{"cmd", "config"}}));
+  CHECK(server.counters().clients_evicted == 1u);
+  CHECK(server.counters().clients == 3u);
 }
 
-TEST_CASE("socket file has the configured mode", "[status]") {
+TEST_CASE("16 silent connections do not lock the operator out", "[status]") {
   TempDir dir;
-  for (const unsigned mode : {0660u, 0600u}) {
+  const auto config = config_in(dir);  // default max_clients = 16
+  travd::StatusServer server(config);
+  server.start();
+  std::vector<std::unique_ptr<Client>> hogs;
+  for (int i = 0; i < config.max_clients; ++i) hogs.push_back(std::make_unique<Client>(config.socket_path));
+  REQUIRE(accepted_at_least(server, static_cast<std::uint64_t>(config.max_clients)));
+  Client operator_client(config.socket_path);
+  const auto reply = operator_client.request({{"cmd", "status"}});
+  REQUIRE(reply);
+  CHECK_FALSE(reply->contains("error"));
+  CHECK((*reply)["status_socket"]["clients_evicted"] == 1);
+}
+
+TEST_CASE("a connection that asks nothing for idle_timeout_ms is told and closed; a watcher is not", "[status]") {
+  TempDir dir;
+  auto config = config_in(dir);
+  config.idle_timeout_ms = 300;
+  travd::StatusServer server(config);
+  server.start();
+
+  Client idle(config.socket_path);
+  REQUIRE(idle.request({{"cmd", "config"}}));
+  const auto asked = Clock::now();
+  const auto line = idle.read_line(10000);
+  REQUIRE(line);
+  CHECK(Clock::now() - asked >= std::chrono::milliseconds(250));  // not before its time
+  CHECK_THAT(nlohmann::json::parse(*line)["error"].get<std::string>(), Catch::StartsWith("idle timeout"));
+  CHECK(idle.closed_by_server());
+  CHECK(server.counters().disconnected_idle == 1u);
+
+  // A watcher sends nothing after its watch request, and is being served.
+  Client watcher(config.socket_path);
+  REQUIRE(watcher.send_raw(nlohmann::json{{"cmd", "watch"}, {"period_ms", 50}}.dump() + "\n"));
+  const auto until = Clock::now() + std::chrono::milliseconds(3 * config.idle_timeout_ms);
+  int updates = 0;
+  while (Clock::now() < until) {
+    const auto update = watcher.read_line(5000);
+    REQUIRE(update);
+    REQUIRE_FALSE(nlohmann::json::parse(*update).contains("error"));
+    ++updates;
+  }
+  CHECK(updates >= 2);
+  CHECK(server.counters().disconnected_idle == 1u);
+}
+
+TEST_CASE("a request line dripped one byte at a time is cut off after request_timeout_ms", "[status]") {
+  TempDir dir;
+  auto config = config_in(dir);
+  config.request_timeout_ms = 300;
+  travd::StatusServer server(config);
+  server.start();
+  Client drip(config.socket_path);
+  // One byte every 50 ms: each byte is activity, but the line never ends, so
+  // the clock must run from its first byte, not from the last one.
+  const std::string request = R"({"cmd":"status",                                                          )";
+  std::optional<std::string> line;
+  const auto first_byte = Clock::now();
+  for (std::size_t i = 0; i < request.size() && !line; ++i) {
+    if (!drip.send_raw(request.substr(i, 1))) break;  // closed
+    line = drip.read_line(50);
+  }
+  if (!line) line = drip.read_line(5000);
+  REQUIRE(line);
+  CHECK(Clock::now() - first_byte >= std::chrono::milliseconds(250));
+  CHECK_THAT(nlohmann::json::parse(*line)["error"].get<std::string>(), Catch::StartsWith("request timeout"));
+  CHECK(drip.closed_by_server());
+  CHECK(server.counters().disconnected_stalled_requests == 1u);
+}
+
+TEST_CASE("a client pipelining requests without reading gets an error line before it is cut off", "[status]") {
+  TempDir dir;
+  FakeDaemon daemon;
+  daemon.publish_frame(5, 1024);
+  auto config = config_in(dir);
+  config.max_output_bytes = 16 * 1024;
+  travd::StatusServer server(config);
+  server.set_status_provider(daemon.provider());
+  server.start();
+  Client pipeliner(config.socket_path);
+  std::string requests;
+  for (int i = 0; i < 2000; ++i) requests += R"({"cmd":"status"})" "\n";  // 34 kB: fits the socket buffers
+  REQUIRE(pipeliner.send_raw(requests));
+  int replies = 0;
+  std::string last;
+  while (const auto line = pipeliner.read_line(5000)) {
+    last = *line;
+    if (nlohmann::json::parse(*line).contains("frames")) ++replies;
+  }
+  INFO(replies << " replies, then: " << last);
+  CHECK(replies > 0);
+  CHECK(replies < 2000);
+  CHECK_THAT(nlohmann::json::parse(last)["error"].get<std::string>(), Catch::StartsWith("replies not read"));
+  CHECK(pipeliner.closed_by_server());
+  CHECK(server.counters().disconnected_slow_clients == 1u);
+}
+
+TEST_CASE("an unknown command name is echoed cut short, at a character boundary", "[status]") {
+  TempDir dir;
+  travd::StatusServer server(config_in(dir));
+  server.start();
+  Client client(server.config().socket_path);
+  const std::string huge(60000, 'x');
+  auto reply = client.request({{"cmd", huge}});
+  REQUIRE(reply);
+  const std::string error = (*reply)["error"].get<std::string>();
+  CHECK(error.size() < travd::kMaxEchoedCmdBytes + 64);
+  CHECK_THAT(error, Catch::Contains("60000 bytes"));
+
+  // 1 + 2 * 100 bytes: byte 64 falls inside a two-byte character.
+  std::string accented = "a";
+  for (int i = 0; i < 100; ++i) accented += "\xc3\xa9";
+  reply = client.request({{"cmd", accented}});
+  REQUIRE(reply);
+  const std::string cut = (*reply)["error"].get<std::string>();
+  CHECK_THAT(cut, Catch::Contains("\"a\xc3\xa9"));
+  CHECK_THAT(cut, Catch::Contains("201 bytes"));
+  CHECK(client.request({{"cmd", "config"}}));  // the server thread lives on
+}
+
+TEST_CASE("socket file has the configured mode, whatever the process umask", "[status]") {
+  TempDir dir;
+  // A umask that would strip the group bits must not matter, and must be left as it was.
+  const mode_t previous = ::umask(0077);
+  for (const unsigned mode : {0660u, 0600u, 0666u}) {
     auto config = config_in(dir);
     config.socket_mode = mode;
     travd::StatusServer server(config);
@@ -353,6 +492,61 @@ TEST_CASE("socket file has the configured mode", "[status]") {
     server.stop();
     CHECK_FALSE(fs::exists(config.socket_path));
   }
+  CHECK(::umask(previous) == 0077);
+}
+
+TEST_CASE("a socket directory others may write is refused unless sticky", "[status]") {
+  TempDir dir;
+  const auto config = config_in(dir);
+  REQUIRE(::chmod(dir.path.c_str(), 0777) == 0);
+  travd::StatusServer open_dir(config);
+  CHECK_THROWS_WITH(open_dir.start(), Catch::Contains(dir.path.string()) && Catch::Contains("writable by others"));
+  CHECK_FALSE(open_dir.running());
+  CHECK_FALSE(fs::exists(config.socket_path));
+
+  REQUIRE(::chmod(dir.path.c_str(), 01777) == 0);  // like /tmp: only a name's owner may replace it
+  travd::StatusServer sticky_dir(config);
+  REQUIRE_NOTHROW(sticky_dir.start());
+  Client client(config.socket_path);
+  CHECK(client.request({{"cmd", "config"}}));
+}
+
+TEST_CASE("a symlink renamed over the socket path never gets its target's mode changed", "[status]") {
+  // The attack of issue 11: a process that can write the socket's directory
+  // renames a symlink to its victim file over the socket's name while travd
+  // starts; a chmod by path after bind then changes the victim's mode. start()
+  // may fail here (the name is taken), but the victim must keep its mode.
+  TempDir dir;
+  auto config = config_in(dir);
+  config.socket_mode = 0666;
+  const fs::path victim = dir.path / "victim";
+  std::ofstream(victim) << "secret";
+  REQUIRE(::chmod(victim.c_str(), 0600) == 0);
+  const fs::path link = dir.path / "link.tmp";
+  std::atomic<bool> stop{false};
+  std::thread attacker([&] {
+    while (!stop.load()) {
+      ::unlink(link.c_str());
+      if (::symlink(victim.c_str(), link.c_str()) == 0) ::rename(link.c_str(), config.socket_path.c_str());
+      ::unlink(config.socket_path.c_str());
+    }
+  });
+  int started = 0;
+  for (int i = 0; i < 5000; ++i) {
+    travd::StatusServer server(config);
+    try {
+      server.start();
+      ++started;
+    } catch (const travd::InputError&) {
+    }
+    server.stop();
+  }
+  stop.store(true);
+  attacker.join();
+  WARN(started << " of 5000 starts succeeded against the attacker");
+  struct stat info{};
+  REQUIRE(::stat(victim.c_str(), &info) == 0);
+  CHECK((info.st_mode & 0777u) == 0600u);
 }
 
 TEST_CASE("a stale socket file is replaced", "[status]") {
@@ -405,7 +599,9 @@ TEST_CASE("stop() returns quickly even with clients and watchers connected", "[s
   REQUIRE(watcher.read_line());
   const auto start = Clock::now();
   server.stop();
-  CHECK(Clock::now() - start < std::chrono::milliseconds(100));
+  // The wake-up pipe ends the poll at once; without it the thread would sleep
+  // out its 1 s idle poll. 500 ms leaves room for a loaded machine.
+  CHECK(Clock::now() - start < std::chrono::milliseconds(500));
   CHECK_FALSE(server.running());
   CHECK(watcher.closed_by_server(500));
 }
