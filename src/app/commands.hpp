@@ -52,8 +52,20 @@ int run_odometry(const OdometryOptions& options);
 struct RunOptions {
   std::string config_path;
 };
-// The daemon: runs until SIGTERM/SIGINT (exit 0); start-up errors throw.
+// The daemon: runs until SIGTERM, SIGINT or SIGHUP (exit 0); start-up errors
+// throw. Signals (README, *systemd*): SIGTERM / SIGINT / SIGHUP stop it
+// cleanly (there is no config reload: a new config takes a restart);
+// SIGUSR1 writes the current status line to stderr; SIGUSR2 is ignored.
 int run_daemon(const RunOptions& options);
+
+// Blocks the signals run_daemon takes synchronously (above) in the calling
+// thread, so that one arriving at any moment of start-up stays pending until
+// run_daemon takes it instead of killing the process by its default action.
+// main() calls it first of all (threads inherit the mask), and
+// unblock_daemon_signals() when the subcommand is not `run`, so that the
+// other subcommands die by SIGTERM as usual.
+void block_daemon_signals();
+void unblock_daemon_signals();
 
 // Parses "a,b,c" into exactly n finite numbers; throws InputError naming what.
 std::vector<double> parse_number_list(const std::string& text, std::size_t n, const std::string& what);

@@ -9,6 +9,9 @@
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
+  // First of all: a SIGTERM in the first milliseconds of `travd run` (while
+  // the config loads, the sensors open) must stop it cleanly, not kill it.
+  travd::app::block_daemon_signals();
   CLI::App cli{"travd: which ground in front of the robot is safe to drive on"};
   cli.require_subcommand(1);
 
@@ -69,6 +72,7 @@ int main(int argc, char** argv) {
     const int code = cli.exit(e);
     return code == 0 ? 0 : 2;
   }
+  if (!*run_cmd) travd::app::unblock_daemon_signals();  // only the daemon takes them itself
   try {
     if (*run_cmd) return travd::app::run_daemon(run);
     if (*check_cmd) {

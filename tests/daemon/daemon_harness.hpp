@@ -156,6 +156,9 @@ class ChildProcess {
     sigaddset(&default_signals, SIGTERM);
     sigaddset(&default_signals, SIGINT);
     sigaddset(&default_signals, SIGPIPE);
+    sigaddset(&default_signals, SIGHUP);
+    sigaddset(&default_signals, SIGUSR1);
+    sigaddset(&default_signals, SIGUSR2);
     posix_spawnattr_setsigmask(&attributes, &empty_mask);
     posix_spawnattr_setsigdefault(&attributes, &default_signals);
     posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
