@@ -67,6 +67,12 @@ class Doorbell {
   // evidence that rings with nobody waiting stay in user space.
   std::uint64_t wake_syscalls() const noexcept { return wake_syscalls_.load(std::memory_order_relaxed); }
 
+  // True while the consumer is inside wait_*() past its fast path (asleep in
+  // the kernel or about to be): a ring() now has to make the system call.
+  // Diagnostics, and how a test knows the consumer sleeps without guessing a
+  // delay.
+  bool consumer_waiting() const noexcept { return waiting_.load(std::memory_order_seq_cst) != 0; }
+
  private:
   void wake_consumer() noexcept;
 

@@ -193,9 +193,13 @@ TEST_CASE("lookups while the receiver thread inserts", "[udp_odometry][concurren
   });
   long trustworthy = 0, wrong = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  // The end test comes after a lookup: a reader that a loaded machine starts
+  // only once everything is in still makes its lookups (else trustworthy
+  // stays 0 and the test fails by scheduling luck).
   while (std::chrono::steady_clock::now() < deadline) {
     const auto c = receiver.counters();
-    if (sent_all.load() && c.datagrams >= static_cast<std::uint64_t>(kDatagrams)) break;
+    const bool all_in = sent_all.load() && c.datagrams >= static_cast<std::uint64_t>(kDatagrams);
+    if (all_in && trustworthy > 0) break;
     if (c.newest_measurement_ns == 0) continue;
     const double t_s = (static_cast<double>(c.newest_measurement_ns) - 0.5e6) * 1e-9;
     const auto result = history.lookup(t_s);

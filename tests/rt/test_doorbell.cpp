@@ -42,7 +42,11 @@ TEST_CASE("a ring from another thread wakes the sleeper long before its timeout"
     payload_seen = payload_written.load(std::memory_order_relaxed);  // ordered by the ring
   });
   while (!waiter_started.load()) std::this_thread::yield();
-  std::this_thread::sleep_for(30ms);  // let it fall asleep in the kernel
+  // Ring only once it waits: a fixed sleep here is a guess that a loaded
+  // machine can beat (the ring comes first, no system call is needed and the
+  // wake_syscalls check below fails).
+  while (!bell.consumer_waiting()) std::this_thread::yield();
+  std::this_thread::sleep_for(5ms);  // most likely inside the futex by now; not needed for the checks
   payload_written.store(true, std::memory_order_relaxed);
   bell.ring();
   waiter.join();

@@ -292,7 +292,9 @@ TEST_CASE("a watching client that reads gets periodic updates", "[status]") {
   }
   const auto elapsed = Clock::now() - start;
   CHECK(elapsed >= std::chrono::milliseconds(4 * 20 - 5));  // first update is immediate
-  CHECK(elapsed < std::chrono::milliseconds(1000));
+  // Updates on the 1 s idle poll instead of the period would take 4 s; 3 s
+  // leaves a loaded machine room and still tells the two apart.
+  CHECK(elapsed < std::chrono::milliseconds(3000));
 }
 
 TEST_CASE("an over-long request line gets an error and the connection is closed", "[status]") {

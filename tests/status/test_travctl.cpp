@@ -1,5 +1,6 @@
 // Runs the built travctl binary (path from TRAVCTL_PATH) against a server in this process.
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -96,16 +97,26 @@ TEST_CASE("travctl status, snapshot and unreachable daemon", "[status][travctl]"
   CHECK(big_endian_u32(bytes, 16) == 72u);  // IHDR width
   CHECK(big_endian_u32(bytes, 20) == 32u);  // IHDR height
 
-  // watch never ends by itself; coreutils timeout ends it after a few updates.
-  const Run watch = run("--socket " + config.socket_path + " watch --period-ms 20", dir, "timeout 0.3 ");
+  // watch never ends by itself: head ends it after 5 updates (travctl dies of
+  // the broken pipe), however long a loaded machine takes to start it, and
+  // coreutils timeout bounds a travctl that would not stop. Counting the
+  // lines printed in a fixed time instead fails on a busy machine.
+  const auto watch_start = std::chrono::steady_clock::now();
+  const Run watch =
+      run("--socket " + config.socket_path + " watch --period-ms 20 | head -n 5", dir, "timeout 20 ");
+  const auto watch_elapsed = std::chrono::steady_clock::now() - watch_start;
+  CHECK(watch.exit_code == 0);
   std::size_t lines = 0;
   for (std::size_t start = 0, end = watch.output.find('\n'); end != std::string::npos;
        start = end + 1, end = watch.output.find('\n', start)) {
     CHECK(nlohmann::json::parse(watch.output.substr(start, end - start))["frames"] == 1234);
     ++lines;
   }
-  CHECK(lines >= 5);  // 0.3 s at 20 ms; generous for a loaded machine
-  CHECK(lines <= 17);
+  CHECK(lines == 5);
+  // The first update is immediate, the next four come a period apart: the
+  // server keeps the period (a lower bound holds on any machine).
+  CHECK(watch_elapsed >= std::chrono::milliseconds(4 * 20 - 5));
+  CHECK(watch_elapsed < std::chrono::seconds(20));
 
   server.stop();
   const Run unreachable = run("--socket " + config.socket_path + " status", dir);
