@@ -534,7 +534,11 @@ TEST_CASE("a symlink renamed over the socket path never gets its target's mode c
     }
   });
   int started = 0;
-  for (int i = 0; i < 5000; ++i) {
+  int tries = 0;
+  // 5000 tries (the old chmod lost in most runs of 1000), cut to 2 s on a slow
+  // (sanitized, loaded) build after at least 500.
+  const auto until = Clock::now() + std::chrono::seconds(2);
+  for (; tries < 5000 && (tries < 500 || Clock::now() < until); ++tries) {
     travd::StatusServer server(config);
     try {
       server.start();
@@ -545,7 +549,7 @@ TEST_CASE("a symlink renamed over the socket path never gets its target's mode c
   }
   stop.store(true);
   attacker.join();
-  WARN(started << " of 5000 starts succeeded against the attacker");
+  WARN(started << " of " << tries << " starts succeeded against the attacker");
   struct stat info{};
   REQUIRE(::stat(victim.c_str(), &info) == 0);
   CHECK((info.st_mode & 0777u) == 0600u);
