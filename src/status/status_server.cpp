@@ -324,7 +324,15 @@ void StatusServer::read_client(Client& client) {
   for (;;) {
     const ssize_t got = ::read(client.fd, buffer.data(), buffer.size());
     if (got == 0) {
-      client.dead = true;
+      // End of its requests (socat and shell pipes half-close after the last
+      // line): the replies it is owed still go out, then the connection closes.
+      client.input.clear();
+      if (client.pending() == 0) {
+        client.dead = true;
+      } else {
+        client.close_after_flush = true;
+        client.closing_progress = Clock::now();
+      }
       return;
     }
     if (got < 0) {

@@ -77,6 +77,8 @@
 //   not fit max_output_bytes)        -> {"error":"replies not read: ..."} after
 //                                       the replies already queued, then close.
 //   A closing connection that reads nothing for request_timeout_ms is dropped.
+//   A client that half-closes (shutdown(SHUT_WR), as socat does at the end of
+//   its input) gets the replies to the requests it sent, then the close.
 #pragma once
 
 #include <atomic>

@@ -660,3 +660,19 @@ TEST_CASE("base64 matches RFC 4648 test vectors and rejects garbage", "[status]"
   CHECK_FALSE(travd::decode_base64("Zm9"));
   CHECK_FALSE(travd::decode_base64("Zm9*"));
 }
+
+TEST_CASE("a client that half-closes after its request still gets the reply (socat, shell pipes)", "[status]") {
+  TempDir dir;
+  travd::StatusServer server(config_in(dir));
+  server.set_config_text("x = 1\n");
+  server.start();
+  for (int i = 0; i < 20; ++i) {
+    Client client(server.config().socket_path);
+    REQUIRE(client.send_raw(R"({"cmd":"config"})" "\n"));
+    REQUIRE(::shutdown(client.fd(), SHUT_WR) == 0);  // what socat does at the end of its input
+    const auto line = client.read_line();
+    REQUIRE(line);
+    CHECK(nlohmann::json::parse(*line)["config"] == "x = 1\n");
+    CHECK(client.closed_by_server());
+  }
+}
