@@ -391,16 +391,19 @@ void StatusServer::accept_clients() {
     const int fd = ::accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) return;  // EAGAIN, or a transient error (EMFILE, ECONNABORTED): retry on next poll
     // Full: the newcomer is the operator as likely as anyone, so the slot goes
-    // to it and the connection that has gone longest without asking leaves
-    // (one already closing first: it is leaving anyway). Dead clients are
+    // to it and the connection that has gone longest without asking leaves:
+    // one already closing first (it is leaving anyway), then one that is not
+    // watching (a watcher is being served; idle connections must not push an
+    // operator's `travctl watch` out), a watcher last. Dead clients are
     // removed at the end of the round; they hold no slot.
+    const auto rank = [](const Client& c) { return c.close_after_flush ? 0 : c.watch_period_ms <= 0 ? 1 : 2; };
     Client* victim = nullptr;
     int live = 0;
     for (const auto& client : clients_) {
       if (client->dead) continue;
       ++live;
-      if (victim == nullptr || (client->close_after_flush && !victim->close_after_flush) ||
-          (client->close_after_flush == victim->close_after_flush && client->last_request < victim->last_request)) {
+      if (victim == nullptr || rank(*client) < rank(*victim) ||
+          (rank(*client) == rank(*victim) && client->last_request < victim->last_request)) {
         victim = client.get();
       }
     }

@@ -25,7 +25,8 @@
 //    request line unfinished for request_timeout_ms (one byte every so often),
 //    gets an error line and is closed; and when all max_clients slots are
 //    taken a new connection is still served: the connection that has gone
-//    longest without sending a request is evicted with an error line. Every
+//    longest without sending a request (a watcher only when all are
+//    watching) is evicted with an error line. Every
 //    disconnection the client did not ask for is preceded by an error line
 //    (best effort: a client that does not read may never see it) and
 //    counted.
@@ -63,7 +64,8 @@
 //   anything else / invalid JSON     -> {"error":"..."}; the connection stays
 //                                       usable. An unknown cmd is echoed back
 //                                       cut to kMaxEchoedCmdBytes.
-//   All max_clients slots taken      -> the longest-idle connection gets
+//   All max_clients slots taken      -> the longest-idle connection (one not
+//                                       watching, if there is one) gets
 //                                       {"error":"evicted: ..."} and is closed;
 //                                       the new one is served.
 //   Request line > max_request_bytes -> {"error":"request line too long"} then

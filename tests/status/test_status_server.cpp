@@ -357,6 +357,36 @@ TEST_CASE("when every slot is taken the operator still gets in: the longest-idle
   CHECK(server.counters().clients == 3u);
 }
 
+TEST_CASE("idle connections do not push a watcher out; watchers go only when all are watching", "[status]") {
+  TempDir dir;
+  auto config = config_in(dir);
+  config.max_clients = 2;
+  travd::StatusServer server(config);
+  server.start();
+  Client watcher(config.socket_path);  // the oldest: first to go if idleness alone decided
+  REQUIRE(watcher.send_raw(nlohmann::json{{"cmd", "watch"}, {"period_ms", 60000}}.dump() + "\n"));
+  REQUIRE(watcher.read_line());
+  Client idle(config.socket_path);
+  REQUIRE(idle.request({{"cmd", "config"}}));
+  Client newcomer(config.socket_path);
+  REQUIRE(newcomer.request({{"cmd", "config"}}));
+  const auto line = idle.read_line();
+  REQUIRE(line);
+  CHECK_THAT(nlohmann::json::parse(*line)["error"].get<std::string>(), Catch::StartsWith("evicted:"));
+  CHECK(idle.closed_by_server());
+  CHECK(watcher.request({{"cmd", "config"}}));  // still served
+
+  // Now both are watchers: the one idle longest goes.
+  REQUIRE(newcomer.send_raw(nlohmann::json{{"cmd", "watch"}, {"period_ms", 60000}}.dump() + "\n"));
+  REQUIRE(newcomer.read_line());
+  Client third(config.socket_path);
+  REQUIRE(third.request({{"cmd", "config"}}));
+  const auto evicted = watcher.read_line();
+  REQUIRE(evicted);
+  CHECK_THAT(nlohmann::json::parse(*evicted)["error"].get<std::string>(), Catch::StartsWith("evicted:"));
+  CHECK(server.counters().clients_evicted == 2u);
+}
+
 TEST_CASE("16 silent connections do not lock the operator out", "[status]") {
   TempDir dir;
   const auto config = config_in(dir);  // default max_clients = 16
