@@ -91,7 +91,10 @@
  *   160   4  uint32  count_traversable
  *   164   4  uint32  count_non_traversable
  *   168   4  uint32  writer_pid       process id of the daemon
- *   172  20  uint32  reserved[5]      zero
+ *   172   4  uint32  pose_state       how the robot pose was obtained: status,
+ *                                     reason, weak axes, source (travd_pose_state.h);
+ *                                     0 = not reported
+ *   176  16  uint32  reserved[4]      zero
  *   192               end of header
  *
  * Cell, byte by byte:
@@ -106,6 +109,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
+
+#include "travd_pose_state.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -165,7 +170,8 @@ typedef struct travd_shm_header {
   uint32_t count_traversable;
   uint32_t count_non_traversable;
   uint32_t writer_pid;
-  uint32_t reserved[5];
+  uint32_t pose_state;
+  uint32_t reserved[4];
 } travd_shm_header;
 
 typedef struct travd_shm_cell {
@@ -213,7 +219,8 @@ TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, count_unknown) == 156, off_co
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, count_traversable) == 160, off_count_traversable);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, count_non_traversable) == 164, off_count_non_traversable);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, writer_pid) == 168, off_writer_pid);
-TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, reserved) == 172, off_reserved);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, pose_state) == 172, off_pose_state);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, reserved) == 176, off_reserved);
 TRAVD_SHM_STATIC_ASSERT(sizeof(travd_shm_header) == TRAVD_SHM_HEADER_SIZE, header_size);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_cell, state) == 0, off_cell_state);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_cell, p_non_traversable) == 1, off_cell_probability);

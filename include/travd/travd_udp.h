@@ -20,13 +20,17 @@
  *   0xCBF43926) over the whole datagram (header with the crc32 field set to
  *   zero, then the cells). A datagram whose CRC does not match is discarded.
  * - A receiver accepts version == TRAVD_UDP_VERSION and any
- *   header_size >= TRAVD_UDP_HEADER_BYTES (cells start at header_size), so
- *   fields may be appended to the header without breaking old receivers.
+ *   header_size >= TRAVD_UDP_MIN_HEADER_BYTES (cells start at header_size),
+ *   so fields may be appended to the header without breaking old receivers.
+ *   travd sends TRAVD_UDP_HEADER_BYTES (72: the 64 bytes of the first
+ *   version-1 header, then pose_state and a reserved word, which keeps the
+ *   struct a multiple of its 8-byte alignment); a field beyond a datagram's
+ *   header_size reads as 0 ("not reported").
  *
  * Header, byte by byte (offset, size, type, field):
  *    0  4  u32  magic                 TRAVD_UDP_MAGIC (bytes 'T' 'V' 'D' 'U')
  *    4  2  u16  version               TRAVD_UDP_VERSION
- *    6  2  u16  header_size           bytes before the first cell (>= 64)
+ *    6  2  u16  header_size           bytes before the first cell (>= 64; travd sends 72)
  *    8  8  u64  map_sequence          increases by 1 per map travd publishes
  *                                     (gaps = updates not sent: decimation/drops)
  *   16  8  u64  capture_timestamp_ns  capture time of the newest depth frame in
@@ -50,7 +54,11 @@
  *   56  4  u32  crc32                 see above
  *   60  4  u32  stream_id             random per sender start; a change means
  *                                     travd restarted and sequences restart
- *   64                                (end of the version-1 header)
+ *   64  4  u32  pose_state            how travd placed the frames behind this map:
+ *                                     status, reason, weak axes, source
+ *                                     (travd_pose_state.h; the shm header's word)
+ *   68  4  u32  reserved              zero
+ *   72                                (end of the header travd sends)
  *
  * Window and cells:
  * - Window cell (column c, row r) has window index r * window_width_cells + c
@@ -79,13 +87,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "travd_pose_state.h"
+
 #define TRAVD_UDP_MAGIC 0x55445654u /* "TVDU" as little-endian bytes */
 #define TRAVD_UDP_VERSION 1u
-#define TRAVD_UDP_HEADER_BYTES 64u
+#define TRAVD_UDP_MIN_HEADER_BYTES 64u /* what a receiver needs: the first version-1 header */
+#define TRAVD_UDP_HEADER_BYTES 72u     /* what travd sends: + pose_state, reserved */
 #define TRAVD_UDP_CELL_BYTES 4u
 #define TRAVD_UDP_MAX_DATAGRAM_BYTES 1472u
 #define TRAVD_UDP_CELLS_PER_DATAGRAM \
-  ((TRAVD_UDP_MAX_DATAGRAM_BYTES - TRAVD_UDP_HEADER_BYTES) / TRAVD_UDP_CELL_BYTES) /* 352 */
+  ((TRAVD_UDP_MAX_DATAGRAM_BYTES - TRAVD_UDP_HEADER_BYTES) / TRAVD_UDP_CELL_BYTES) /* 350 */
 #define TRAVD_UDP_CELL_FORMAT_STATE_P_HEIGHT 1u
 #define TRAVD_UDP_CRC32_OFFSET 56u
 #define TRAVD_UDP_PROBABILITY_PRIOR 128u /* round(255 * 0.5), for unobserved cells */
@@ -117,6 +128,8 @@ struct travd_udp_header {
   uint32_t degraded_bits;
   uint32_t crc32;
   uint32_t stream_id;
+  uint32_t pose_state;
+  uint32_t reserved;
 };
 
 struct travd_udp_cell {
@@ -131,7 +144,7 @@ struct travd_udp_cell {
 #define TRAVD_UDP_STATIC_ASSERT(condition, message) _Static_assert(condition, message)
 #endif
 
-TRAVD_UDP_STATIC_ASSERT(sizeof(struct travd_udp_header) == TRAVD_UDP_HEADER_BYTES, "header is 64 bytes");
+TRAVD_UDP_STATIC_ASSERT(sizeof(struct travd_udp_header) == TRAVD_UDP_HEADER_BYTES, "header is 72 bytes");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, magic) == 0, "magic at 0");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, version) == 4, "version at 4");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, header_size) == 6, "header_size at 6");
@@ -150,6 +163,8 @@ TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, cell_count) == 48, "ce
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, degraded_bits) == 52, "degraded_bits at 52");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, crc32) == TRAVD_UDP_CRC32_OFFSET, "crc32 at 56");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, stream_id) == 60, "stream_id at 60");
+TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, pose_state) == 64, "pose_state at 64");
+TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_header, reserved) == 68, "reserved at 68");
 TRAVD_UDP_STATIC_ASSERT(sizeof(struct travd_udp_cell) == TRAVD_UDP_CELL_BYTES, "cell is 4 bytes");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_cell, p_non_traversable) == 1, "p at 1");
 TRAVD_UDP_STATIC_ASSERT(offsetof(struct travd_udp_cell, height_mm) == 2, "height_mm at 2");

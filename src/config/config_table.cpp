@@ -258,7 +258,7 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_KEY(odometry, gravity_sigma_deg), closed(-1.0, 90.0), "deg", "sigma of the gravity tilt prior (<= 0: no prior)"},
     Field{TRAVD_CONFIG_KEY(odometry, min_information_eigenvalue), closed_open(0.0, 1.0), "", "scaled information below which a direction is weak (degenerate view)"},
     Field{TRAVD_CONFIG_KEY(odometry, weak_rejoin_factor), closed(1.0, 100.0), "", "a direction weak in the previous frame is ramped back in until this many times min_information_eigenvalue"},
-    Field{TRAVD_CONFIG_KEY(odometry, velocity_window_s), closed(0.0, 2.0), "s", "constant-velocity guess: mean velocity over the tracked poses of this window (0: the last interval)"},
+    Field{TRAVD_CONFIG_KEY(odometry, velocity_window_frames), closed(1, 60), "frames", "constant-velocity guess: mean motion per frame over this many tracked frames"},
     Field{TRAVD_CONFIG_KEY(odometry, keyframe_translation_m), open_closed(0.0, 10.0), "m", "motion from the keyframe that makes a new one"},
     Field{TRAVD_CONFIG_KEY(odometry, keyframe_rotation_deg), open_closed(0.0, 180.0), "deg", "rotation from the keyframe that makes a new one"},
     Field{TRAVD_CONFIG_KEY(odometry, keyframe_min_inlier_share), closed(0.0, 1.0), "", "inlier share below which the frame becomes the keyframe"},

@@ -138,7 +138,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
                    : QueuePolicy::kNewest),
       acquire(*source, can.get(), c.daemon.gravity_fallback == GravityFallback::kKinect, c.pose.mount_limits),
       normals(c.normals, source->intrinsics()),
-      label(engine_config(c), source->intrinsics(), *pose_source,
+      label(engine_config(c), source->intrinsics(), *pose_source, c.pose.source,
             c.pose.source == pose::PoseSourceKind::kNone ? c.pose.mount.camera_z_m : 0.0),
       fuse(c.fuse, c.grid.cell_m, make_enabled<ShmMapWriter>(c.shm), make_enabled<udp::UdpMapSender>(c.udp),
            snapshot_window(c).first, snapshot_window(c).second,

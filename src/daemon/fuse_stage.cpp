@@ -104,6 +104,7 @@ void FuseStage::publish(PipelineState& pipeline, const FrameSlot* slot, std::int
   RobotPose robot;
   robot.position_m = last_camera_position_m_;
   robot.orientation = last_camera_orientation_;
+  robot.pose_state = pipeline.latest_pose_state.load(std::memory_order_relaxed);
   ++map_sequence_;
   try {
     if (shm_) {
@@ -118,7 +119,7 @@ void FuseStage::publish(PipelineState& pipeline, const FrameSlot* slot, std::int
   }
   if (udp_sender_) {
     udp_sender_->publish(map_, robot.position_m.head<2>(), static_cast<std::uint64_t>(capture_ns), bits,
-                         map_sequence_);
+                         map_sequence_, robot.pose_state);
   }
   last_publish_capture_ns_ = capture_ns;
   pipeline.published_degraded_bits.store(bits, std::memory_order_relaxed);

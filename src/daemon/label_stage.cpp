@@ -1,5 +1,6 @@
 #include "daemon/label_stage.hpp"
 
+#include "pose/pose_state.hpp"
 #include "travd/travd_shm.h"
 
 namespace travd::daemon {
@@ -16,6 +17,7 @@ void LabelStage::run(PipelineState& pipeline) {
     query.ground_truth_camera_to_map = slot.ground_truth;
     query.normals = &slot.normals;
     const pose::PoseEstimate pose = pose_source_.lookup(query);
+    pipeline.latest_pose_state.store(pose::pose_state_word(source_kind_, pose), std::memory_order_relaxed);
     if (!pose.usable()) {
       pipeline.counters.without_pose.add();
       if (!slot.gravity_cam) pipeline.counters.without_gravity.add();

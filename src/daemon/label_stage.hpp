@@ -23,14 +23,17 @@ class LabelStage {
   // lift_m: added to the map z of every pose (pose.source = "none" lifts the
   // camera's own gravity-aligned frame by the mount height, so the floor lies
   // at z = 0 as with the other sources); 0 otherwise.
-  LabelStage(const EngineConfig& config, const Intrinsics& intrinsics, pose::PoseSource& pose_source, double lift_m)
-      : step_(config, intrinsics), pose_source_(pose_source), lift_m_(lift_m) {}
+  // source_kind: what pose_source is, for the published pose_state word.
+  LabelStage(const EngineConfig& config, const Intrinsics& intrinsics, pose::PoseSource& pose_source,
+             pose::PoseSourceKind source_kind, double lift_m)
+      : step_(config, intrinsics), pose_source_(pose_source), source_kind_(source_kind), lift_m_(lift_m) {}
 
   void run(PipelineState& pipeline);
 
  private:
   LabelStep step_;
   pose::PoseSource& pose_source_;
+  pose::PoseSourceKind source_kind_;
   double lift_m_;
 };
 

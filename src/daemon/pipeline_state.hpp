@@ -95,6 +95,9 @@ class PipelineState {
   alignas(64) std::atomic<std::int64_t> last_arrival_ns{0};
   alignas(64) std::atomic<std::int64_t> last_drop_ns{std::numeric_limits<std::int64_t>::min() / 2};
   alignas(64) std::atomic<std::uint32_t> published_degraded_bits{0};
+  // The pose_state word (travd_pose_state.h) of the newest frame the label
+  // stage looked up; the fuse stage publishes it with each map.
+  alignas(64) std::atomic<std::uint32_t> latest_pose_state{0};
   std::atomic<bool> gravity_stale_now{false};
   std::atomic<bool> first_map_published{false};
   alignas(64) std::atomic<bool> stop_requested{false};

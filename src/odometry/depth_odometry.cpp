@@ -20,7 +20,7 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 Eigen::Isometry3d guess_motion(const OdometryInput& input, const MotionModel& motion_model) {
   if (input.prior_motion) return *input.prior_motion;
-  Eigen::Isometry3d motion = motion_model.predict(input.timestamp_s);
+  Eigen::Isometry3d motion = motion_model.predict();
   if (input.prior_rotation) motion.linear() = *input.prior_rotation;
   return motion;
 }
@@ -32,7 +32,7 @@ DepthOdometry::DepthOdometry(const OdometryConfig& config, const Intrinsics& int
     : config_((validate(config), config)),
       limits_(AssociationLimits::from(config)),
       model_(intrinsics, config.model_stride_px),
-      motion_model_(config.velocity_window_s, config.min_frame_interval_s) {
+      motion_model_(config.velocity_window_frames) {
   samples_.reserve(intrinsics.width_px, intrinsics.height_px, config.finest_stride_px);
   reset(start_camera_to_map);
 }
@@ -143,7 +143,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     take_keyframe(frame, start_);
     last_pose_ = start_;
     last_timestamp_s_ = input.timestamp_s;
-    motion_model_.push(input.timestamp_s, start_);
+    motion_model_.push(start_);
     initialised_ = true;
     result.camera_to_map = start_;
     result.new_keyframe = true;
@@ -181,7 +181,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     // else one bad estimate would carry every later guess out of reach; and
     // the new model's directions owe nothing to the old one's.
     motion_model_.clear();
-    motion_model_.push(input.timestamp_s, predicted);
+    motion_model_.push(predicted);
     previous_weak_projector_.setZero();
     return result;
   }
@@ -189,7 +189,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
   result.status = degenerate ? OdometryStatus::kDegenerate : OdometryStatus::kGood;
   result.reason = degenerate ? OdometryReason::kWeakDirections : OdometryReason::kNone;
   result.camera_to_map = pose;
-  motion_model_.push(input.timestamp_s, pose);
+  motion_model_.push(pose);
   previous_weak_projector_ = analysis_.weak_projector;
   last_pose_ = pose;
   if (wants_keyframe(keyframe_from_current, result.inlier_share)) {

@@ -4,7 +4,7 @@
 // Per frame (the NormalImage the normals stage already computed):
 //   1. Initial guess: last pose * motion, motion = input.prior_motion, else
 //      (prior_rotation, constant-velocity translation), else constant velocity
-//      (the mean over velocity_window_s, motion_model.hpp).
+//      (per frame, the mean over velocity_window_frames, motion_model.hpp).
 //   2. Point-to-plane ICP against the keyframe model (point_to_plane.hpp),
 //      coarse to fine over pyramid_levels pixel strides, Gauss-Newton on the
 //      left twist with robust weights; each step solved only in the directions

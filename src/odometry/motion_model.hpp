@@ -1,21 +1,21 @@
-// Motion model of the depth odometry: the constant-velocity guess, taken over
-// a window of recent poses rather than from the last frame alone.
+// Motion model of the depth odometry: the constant-velocity guess, optionally
+// averaged over the last few tracked frames.
 //
-// Why a window: the frame-to-frame motion of a tracked camera carries the
-// estimate's noise (~0.5 mm per frame on Kinect frames), and in a degenerate
-// view the weak directions are extrapolated with this velocity for as long as
-// the view stays degenerate: a standing camera then creeps off at that noise.
-// The motion between the newest pose and the oldest one within window_s,
-// divided by their interval, keeps the velocity of a moving camera and shrinks
-// the noise of a standing one by the window's length in frames.
+// The velocity is counted per frame, not per second: in the daemon a frame's
+// timestamp is its arrival time, which on a loaded machine (and in a replay
+// paced "fast") jitters by more than a frame period; scaling the guess by
+// such intervals made the weak directions of degenerate views follow the
+// scheduler (measured: a standing Kinect over fakenect walked 1 m under load).
+// A dropped frame therefore gets half the guess; the data fix that wherever
+// the view observes the motion.
 //
-// Intervals are counted in frame periods (the window's shortest interval),
-// rounded, so arrival-time jitter does not scale the guess but a dropped frame
-// doubles it.
+// A window of n frames (velocity_window_frames) divides the motion from the
+// oldest to the newest pose by n: the same guess for a camera moving with a
+// constant body twist (exp(log(T) / n) is exactly one frame's motion), less
+// noise for a standing one (a difference of poses n apart).
 //
 // Contract: pure, fixed capacity (kCapacity poses), no allocation. Poses are
-// camera_to_map; timestamps in seconds, each interval counted as at least
-// min_interval_s (so repeated or missing timestamps cannot divide by zero).
+// camera_to_map.
 #pragma once
 
 #include <array>
@@ -29,32 +29,27 @@ class MotionModel {
  public:
   static constexpr std::size_t kCapacity = 64;
 
-  MotionModel(double window_s, double min_interval_s) : window_s_(window_s), min_interval_s_(min_interval_s) {}
+  // window_frames in [1, kCapacity - 1]; clamped into it.
+  explicit MotionModel(int window_frames);
 
   // Forget every pose (after a reset or a tracking loss): the next guess is rest.
   void clear() { count_ = 0; }
 
   // Records the pose of the newest tracked frame.
-  void push(double timestamp_s, const CameraToMap& camera_to_map);
+  void push(const CameraToMap& camera_to_map);
 
-  // The predicted motion from the newest pose to a frame at timestamp_s, in
-  // the newest pose's camera frame (p_newest = motion * p_current): the
-  // window's mean velocity times the interval. Identity with fewer than two poses.
-  [[nodiscard]] Eigen::Isometry3d predict(double timestamp_s) const;
+  // The predicted motion from the newest pose to the next frame, in the newest
+  // pose's camera frame (p_newest = motion * p_next): the window's mean motion
+  // per frame. Identity with fewer than two poses.
+  [[nodiscard]] Eigen::Isometry3d predict() const;
 
  private:
-  struct Stamped {
-    double timestamp_s = 0.0;
-    CameraToMap camera_to_map = CameraToMap::Identity();
-  };
-  [[nodiscard]] double interval_s(std::size_t back) const;  // newest(back) - newest(back + 1), >= min
-  [[nodiscard]] const Stamped& newest(std::size_t back) const {
+  [[nodiscard]] const CameraToMap& newest(std::size_t back) const {
     return poses_[(head_ + kCapacity - 1 - back) % kCapacity];
   }
 
-  double window_s_;
-  double min_interval_s_;
-  std::array<Stamped, kCapacity> poses_{};
+  std::size_t window_frames_;
+  std::array<CameraToMap, kCapacity> poses_{};
   std::size_t head_ = 0;   // next slot to write
   std::size_t count_ = 0;  // valid poses, <= kCapacity
 };

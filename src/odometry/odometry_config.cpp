@@ -34,7 +34,7 @@ void validate(const OdometryConfig& c) {
   require(c.min_information_eigenvalue >= 0.0 && c.min_information_eigenvalue < 1.0, "min_information_eigenvalue",
           "in [0, 1)");
   require(c.weak_rejoin_factor >= 1.0 && c.weak_rejoin_factor <= 100.0, "weak_rejoin_factor", "in [1, 100]");
-  require(c.velocity_window_s >= 0.0 && c.velocity_window_s <= 2.0, "velocity_window_s", "in [0, 2]");
+  require(c.velocity_window_frames >= 1 && c.velocity_window_frames <= 60, "velocity_window_frames", "in 1..60");
   require(c.keyframe_translation_m > 0.0 && c.keyframe_translation_m <= 10.0, "keyframe_translation_m",
           "in (0, 10]");
   require(c.keyframe_rotation_deg > 0.0 && c.keyframe_rotation_deg <= 180.0, "keyframe_rotation_deg", "in (0, 180]");

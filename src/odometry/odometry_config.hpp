@@ -77,12 +77,12 @@ struct OdometryConfig {
 
   // --- motion model -----------------------------------------------------
   // Without a motion prior the guess (and so a degenerate view's weak
-  // directions) is constant velocity: the mean over the tracked poses of the
-  // last velocity_window_s, at least the last interval (motion_model.hpp).
-  // Longer smooths the noise of a standing camera, but follows a hand-held
-  // one's accelerations worse: on TUM fr1_xyz 0.1 s took the ATE from 2.7 to
-  // 3.7 cm and 0.3 s to 4.7 cm, so the default is the last interval alone.
-  double velocity_window_s = 0.0;
+  // directions) is constant velocity per frame: the mean motion over the last
+  // velocity_window_frames tracked frames (motion_model.hpp). Longer smooths
+  // the noise of a standing camera, but follows a hand-held one's
+  // accelerations worse: on TUM fr1_xyz a window of 0.1 s took the ATE from
+  // 2.7 to 3.7 cm and 0.3 s to 4.7 cm, so the default is the last frame alone.
+  int velocity_window_frames = 1;
 
   // --- keyframe policy --------------------------------------------------
   // The current frame becomes the keyframe (after it is tracked) when its

@@ -4,6 +4,6 @@
 # the base's firmware includes; its CRC is core's (the UDP map output's too).
 find_package(Threads REQUIRED)
 travd_stage(pose SOURCES pose_history.cpp camera_pose.cpp odometry_datagram.cpp udp_odometry.cpp pose_source.cpp
-            icp_pose_source.cpp
+            icp_pose_source.cpp pose_state.cpp
             DEPS travd_core travd_odometry Threads::Threads)
 target_include_directories(travd_pose PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -72,8 +72,11 @@ PoseEstimate IcpPoseSource::lookup(const PoseQuery& query) noexcept {
   switch (result.status) {
     case OdometryStatus::kInitialising:
     case OdometryStatus::kGood: return record(pose_estimate(result.camera_to_map, PoseStatus::kGood, PoseReason::kNone));
-    case OdometryStatus::kDegenerate:
-      return record(pose_estimate(result.camera_to_map, PoseStatus::kUnreliable, PoseReason::kIcpDegenerate));
+    case OdometryStatus::kDegenerate: {
+      PoseEstimate degenerate = pose_estimate(result.camera_to_map, PoseStatus::kUnreliable, PoseReason::kIcpDegenerate);
+      degenerate.weak_axes = result.weak_mask;
+      return record(degenerate);
+    }
     case OdometryStatus::kLost: break;
   }
   return record(pose_estimate(result.camera_to_map, PoseStatus::kUnavailable, PoseReason::kIcpLost));

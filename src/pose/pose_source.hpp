@@ -71,6 +71,9 @@ struct PoseEstimate {
   CameraToMap camera_to_map = CameraToMap::Identity();
   PoseStatus status = PoseStatus::kUnavailable;
   PoseReason reason = PoseReason::kNone;
+  // Depth odometry: the camera-frame twist axes it could not observe
+  // (WeakAxis bits, odometry_types.hpp); 0 from the other sources.
+  std::uint8_t weak_axes = 0;
   [[nodiscard]] bool usable() const noexcept { return status != PoseStatus::kUnavailable; }
 };
 

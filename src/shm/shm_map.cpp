@@ -199,6 +199,7 @@ void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, doub
   header.robot_qy = pose.orientation.y();
   header.robot_qz = pose.orientation.z();
   header.robot_qw = pose.orientation.w();
+  header.pose_state = pose.pose_state;
   header.capture_time_ns = capture_time_ns;
   header.map_sequence = map_sequence_ + 1;
 

@@ -54,6 +54,7 @@ std::string shm_name_problem(const std::string& name);
 struct RobotPose {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  std::uint32_t pose_state = 0;  // how it was obtained (travd_pose_state.h); 0: not reported
 };
 
 // The [shm] table of the config file is this struct (src/config), keys by

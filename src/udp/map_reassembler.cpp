@@ -23,6 +23,7 @@ void MapReassembler::start_sequence(const DatagramHeader& header) {
   partial_.origin_x_mm = header.origin_x_mm;
   partial_.origin_y_mm = header.origin_y_mm;
   partial_.degraded_bits = header.degraded_bits;
+  partial_.pose_state = header.pose_state;
   // resize() keeps the capacity, so a steady window size never reallocates.
   partial_.cells.resize(static_cast<std::size_t>(header.window_width_cells) * header.window_height_cells);
   chunk_seen_.assign(header.chunk_count, 0);
@@ -37,7 +38,7 @@ bool MapReassembler::matches_sequence(const DatagramHeader& header) const {
   return header.chunk_count == partial_.chunk_count && header.window_width_cells == partial_.width_cells &&
          header.window_height_cells == partial_.height_cells && header.cell_size_mm == partial_.cell_size_mm &&
          header.origin_x_mm == partial_.origin_x_mm && header.origin_y_mm == partial_.origin_y_mm &&
-         header.capture_timestamp_ns == partial_.capture_timestamp_ns && header.degraded_bits == partial_.degraded_bits;
+         header.capture_timestamp_ns == partial_.capture_timestamp_ns && header.degraded_bits == partial_.degraded_bits && header.pose_state == partial_.pose_state;
 }
 
 MapReassembler::Result MapReassembler::feed(std::span<const std::uint8_t> datagram) {

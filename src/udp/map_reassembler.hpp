@@ -40,6 +40,7 @@ struct ReceivedMap {
   std::int32_t origin_x_mm = 0;
   std::int32_t origin_y_mm = 0;
   std::uint32_t degraded_bits = 0;
+  std::uint32_t pose_state = 0;  // travd_pose_state.h; 0 = not reported
   std::vector<WireCell> cells;  // row-major, row 0 = min y
 
   [[nodiscard]] const WireCell& at(int column, int row) const {

@@ -130,7 +130,8 @@ void UdpMapSender::count_error(int error) {
 }
 
 bool UdpMapSender::publish(const TraversabilityMap& map, const Eigen::Vector2d& window_centre_m,
-                           std::uint64_t capture_timestamp_ns, std::uint32_t degraded_bits, std::uint64_t map_sequence) {
+                           std::uint64_t capture_timestamp_ns, std::uint32_t degraded_bits, std::uint64_t map_sequence,
+                           std::uint32_t pose_state) {
   ++counters_.updates_offered;
   const bool due = publish_calls_ % decimation_ == 0;
   ++publish_calls_;
@@ -138,7 +139,7 @@ bool UdpMapSender::publish(const TraversabilityMap& map, const Eigen::Vector2d& 
     ++counters_.updates_decimated;
     return false;
   }
-  encoder_.encode(map, {window_centre_m, capture_timestamp_ns, degraded_bits, map_sequence});
+  encoder_.encode(map, {window_centre_m, capture_timestamp_ns, degraded_bits, map_sequence, pose_state});
 
   // A pending ECONNREFUSED (or EINTR) belongs to an earlier datagram and the
   // message it failed was not sent, so it is worth retrying - a bounded

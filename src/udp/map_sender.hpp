@@ -71,7 +71,7 @@ class UdpMapSender {
   // Returns true when every chunk of this update was sent, false when it was
   // decimated or (partly) dropped; the counters say which.
   bool publish(const TraversabilityMap& map, const Eigen::Vector2d& window_centre_m, std::uint64_t capture_timestamp_ns,
-               std::uint32_t degraded_bits, std::uint64_t map_sequence);
+               std::uint32_t degraded_bits, std::uint64_t map_sequence, std::uint32_t pose_state = 0);
 
   [[nodiscard]] const UdpSenderCounters& counters() const { return counters_; }
   [[nodiscard]] std::size_t datagrams_per_update() const { return encoder_.datagram_count(); }

@@ -58,9 +58,11 @@ void write_header(const DatagramHeader& header, std::span<std::uint8_t, kHeaderB
   store_le32(p + 52, header.degraded_bits);
   store_le32(p + TRAVD_UDP_CRC32_OFFSET, header.crc32);
   store_le32(p + 60, header.stream_id);
+  store_le32(p + 64, header.pose_state);
 }
 
-DatagramHeader read_header(std::span<const std::uint8_t, kHeaderBytes> in) {
+DatagramHeader read_header(std::span<const std::uint8_t> in) {
+  if (in.size() < kMinHeaderBytes) throw std::invalid_argument("udp: read_header needs 64 bytes");
   const std::uint8_t* p = in.data();
   DatagramHeader header;
   header.magic = load_le32(p + 0);
@@ -81,6 +83,7 @@ DatagramHeader read_header(std::span<const std::uint8_t, kHeaderBytes> in) {
   header.degraded_bits = load_le32(p + 52);
   header.crc32 = load_le32(p + TRAVD_UDP_CRC32_OFFSET);
   header.stream_id = load_le32(p + 60);
+  if (header.header_size >= 68 && in.size() >= 68) header.pose_state = load_le32(p + 64);
   return header;
 }
 
@@ -138,6 +141,7 @@ void MapDatagramEncoder::encode(const TraversabilityMap& map, const Update& upda
   header.origin_y_mm = saturate<std::int32_t>(static_cast<double>(window.min_iy) * cell_m * 1000.0);
   header.degraded_bits = update.degraded_bits;
   header.stream_id = stream_id_;
+  header.pose_state = update.pose_state;
 
   CellSummarizer summarize;
   for (std::size_t chunk = 0; chunk < datagram_sizes_.size(); ++chunk) {
@@ -166,11 +170,11 @@ void MapDatagramEncoder::encode(const TraversabilityMap& map, const Update& upda
 
 DatagramStatus parse_datagram(std::span<const std::uint8_t> datagram, DatagramHeader& header,
                               std::span<const std::uint8_t>& cells) {
-  if (datagram.size() < kHeaderBytes) return DatagramStatus::kBadLength;
-  header = read_header(datagram.first<kHeaderBytes>());
+  if (datagram.size() < kMinHeaderBytes) return DatagramStatus::kBadLength;
+  header = read_header(datagram);
   if (header.magic != TRAVD_UDP_MAGIC) return DatagramStatus::kBadMagic;
   if (header.version != TRAVD_UDP_VERSION) return DatagramStatus::kBadVersion;
-  if (header.header_size < kHeaderBytes) return DatagramStatus::kBadHeaderSize;
+  if (header.header_size < kMinHeaderBytes) return DatagramStatus::kBadHeaderSize;
   if (datagram.size() < header.header_size ||
       datagram.size() - header.header_size != static_cast<std::uint64_t>(header.cell_count) * kCellBytes) {
     return DatagramStatus::kBadLength;

@@ -30,7 +30,8 @@
 
 namespace travd::udp {
 
-inline constexpr std::size_t kHeaderBytes = TRAVD_UDP_HEADER_BYTES;
+inline constexpr std::size_t kHeaderBytes = TRAVD_UDP_HEADER_BYTES;        // what the encoder writes
+inline constexpr std::size_t kMinHeaderBytes = TRAVD_UDP_MIN_HEADER_BYTES;  // what a datagram must have
 inline constexpr std::size_t kCellBytes = TRAVD_UDP_CELL_BYTES;
 inline constexpr std::size_t kMaxDatagramBytes = TRAVD_UDP_MAX_DATAGRAM_BYTES;
 inline constexpr std::size_t kCellsPerDatagram = TRAVD_UDP_CELLS_PER_DATAGRAM;
@@ -55,11 +56,14 @@ struct DatagramHeader {
   std::uint32_t degraded_bits = 0;
   std::uint32_t crc32 = 0;
   std::uint32_t stream_id = 0;
+  std::uint32_t pose_state = 0;  // 0 when the datagram's header_size ends before it
 };
 
-// Writes the 64 header bytes exactly as stored (crc32 included).
+// Writes the kHeaderBytes header bytes exactly as stored (crc32 included).
 void write_header(const DatagramHeader& header, std::span<std::uint8_t, kHeaderBytes> out);
-[[nodiscard]] DatagramHeader read_header(std::span<const std::uint8_t, kHeaderBytes> in);
+// Reads a header from the first bytes of in (at least kMinHeaderBytes): the
+// fields past the first 64 bytes only where in and header_size cover them.
+[[nodiscard]] DatagramHeader read_header(std::span<const std::uint8_t> in);
 // CRC of a whole datagram with its crc32 field taken as zero.
 [[nodiscard]] std::uint32_t datagram_crc(std::span<const std::uint8_t> datagram);
 
@@ -81,6 +85,7 @@ class MapDatagramEncoder {
     std::uint64_t capture_timestamp_ns = 0;
     std::uint32_t degraded_bits = 0;
     std::uint64_t map_sequence = 0;
+    std::uint32_t pose_state = 0;
   };
   // Fills datagram(0 .. datagram_count()-1). Never allocates.
   void encode(const TraversabilityMap& map, const Update& update);
@@ -107,7 +112,7 @@ enum class DatagramStatus : std::uint8_t {
   kBadLength,      // shorter than a header, or length != header_size + cells
   kBadMagic,
   kBadVersion,
-  kBadHeaderSize,  // header_size < 64
+  kBadHeaderSize,  // header_size < kMinHeaderBytes (64)
   kBadCrc,
   kBadLayout,      // chunk/cell ranges, format or state values impossible
 };

@@ -98,6 +98,20 @@ TEST_CASE("travd run with pose.source = icp on a replay: the odometry places a t
   REQUIRE(header != nullptr);
   report_figure(test, std::to_string(header->count_traversable) + " traversable, " +
                           std::to_string(header->count_non_traversable) + " non-traversable cells");
+  // The map says how its pose was found: travd's depth odometry, good or
+  // (a degenerate view) unreliable with the axes it could not observe.
+  const std::uint32_t pose_state = header->pose_state;
+  report_figure(test, std::string("pose_state ") + travd_pose_source_name(TRAVD_POSE_STATE_SOURCE(pose_state)) + "/" +
+                          travd_pose_status_name(TRAVD_POSE_STATE_STATUS(pose_state)) + "/" +
+                          travd_pose_reason_name(TRAVD_POSE_STATE_REASON(pose_state)));
+  CHECK(TRAVD_POSE_STATE_SOURCE(pose_state) == TRAVD_POSE_SOURCE_ICP);
+  if (TRAVD_POSE_STATE_STATUS(pose_state) == TRAVD_POSE_STATUS_UNRELIABLE) {
+    CHECK(TRAVD_POSE_STATE_REASON(pose_state) == TRAVD_POSE_REASON_ICP_DEGENERATE);
+    CHECK(TRAVD_POSE_STATE_WEAK_AXES(pose_state) != 0);
+  } else {
+    CHECK(TRAVD_POSE_STATE_STATUS(pose_state) == TRAVD_POSE_STATUS_GOOD);
+    CHECK(TRAVD_POSE_STATE_REASON(pose_state) == TRAVD_POSE_REASON_NONE);
+  }
   CHECK(header->count_traversable > 3000);
   CHECK(header->count_non_traversable > 100);
   CHECK(std::abs(median_traversable_height_mm(header)) < 30);

@@ -1,5 +1,5 @@
-// The odometry's motion model (constant velocity over a window, counted in
-// frame periods) and the weak-direction hysteresis of the constrained solve.
+// The odometry's motion model (constant velocity per frame over a window)
+// and the weak-direction hysteresis of the constrained solve.
 #include <catch2/catch.hpp>
 
 #include "odometry/degeneracy.hpp"
@@ -29,62 +29,55 @@ double difference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
 }
 }  // namespace
 
-TEST_CASE("motion model: rest until two poses, then the last interval's motion", "[odometry][motion]") {
-  MotionModel model(0.0, 1.0 / 60.0);
-  CHECK(difference(model.predict(1.0), Eigen::Isometry3d::Identity()) == 0.0);
+TEST_CASE("motion model: rest until two poses, then the last frame's motion", "[odometry][motion]") {
+  MotionModel model(1);
+  CHECK(difference(model.predict(), Eigen::Isometry3d::Identity()) == 0.0);
   const Eigen::Isometry3d step = sample_step();
-  model.push(0.0, pose_after(step, 0));
-  CHECK(difference(model.predict(1.0 / 30.0), Eigen::Isometry3d::Identity()) == 0.0);
-  model.push(1.0 / 30.0, pose_after(step, 1));
-  CHECK(difference(model.predict(2.0 / 30.0), step) < 1e-12);
+  model.push(pose_after(step, 0));
+  CHECK(difference(model.predict(), Eigen::Isometry3d::Identity()) == 0.0);
+  model.push(pose_after(step, 1));
+  CHECK(difference(model.predict(), step) < 1e-12);
   model.clear();
-  CHECK(difference(model.predict(3.0 / 30.0), Eigen::Isometry3d::Identity()) == 0.0);
+  CHECK(difference(model.predict(), Eigen::Isometry3d::Identity()) == 0.0);
 }
 
-TEST_CASE("motion model: a dropped frame doubles the guess, arrival jitter does not scale it",
-          "[odometry][motion]") {
+TEST_CASE("motion model: a window of a constant twist predicts exactly one frame's motion", "[odometry][motion]") {
   const Eigen::Isometry3d step = sample_step();
-  for (const double window_s : {0.0, 0.2}) {
-    INFO("window " << window_s << " s");
-    MotionModel model(window_s, 1.0 / 60.0);
-    travd::sim::SimRandom rng(7);
-    double t = 0.0;
-    for (int k = 0; k < 20; ++k) {
-      model.push(t, pose_after(step, k));
-      t += (1.0 + 0.2 * (rng.uniform01() - 0.5)) / 30.0;  // +-10 % jitter
-    }
-    // The next frame, early or late by 10 %: one step.
-    CHECK(difference(model.predict(t - 0.1 / 30.0 + 0.0), step) < 1e-9);
-    // One frame dropped: two steps.
-    CHECK(difference(model.predict(t + 1.0 / 30.0), step * step) < 1e-3);
+  for (const int window : {1, 5, 20}) {
+    INFO("window " << window << " frames");
+    MotionModel model(window);
+    for (int k = 0; k < 3; ++k) model.push(pose_after(step, k));
+    CHECK(difference(model.predict(), step) < 1e-9);  // fewer poses than the window: what there is
+    for (int k = 3; k < 30; ++k) model.push(pose_after(step, k));
+    CHECK(difference(model.predict(), step) < 1e-9);
   }
 }
 
 TEST_CASE("motion model: a window averages a standing camera's noise", "[odometry][motion]") {
   // Tracked poses of a standing camera, each off by 0.5 mm of noise: the last
-  // interval's velocity carries that noise, a 0.3 s window about a ninth of it.
+  // frame's velocity carries that noise, a 9-frame window about a ninth of it.
   const CameraToMap standing = pose_after(Eigen::Isometry3d::Identity(), 0);
-  double last_interval_sq = 0.0, window_sq = 0.0;
+  double last_frame_sq = 0.0, window_sq = 0.0;
   constexpr int kTrials = 200;
   for (int trial = 0; trial < kTrials; ++trial) {
-    MotionModel last_interval(0.0, 1.0 / 60.0), window(0.3, 1.0 / 60.0);
+    MotionModel last_frame(1), window(9);
     travd::sim::SimRandom rng(1000 + static_cast<std::uint64_t>(trial));
     for (int k = 0; k < 30; ++k) {
       CameraToMap noisy = standing;
       noisy.translation() += 0.0005 * Eigen::Vector3d(rng.gaussian(), rng.gaussian(), rng.gaussian());
-      last_interval.push(k / 30.0, noisy);
-      window.push(k / 30.0, noisy);
+      last_frame.push(noisy);
+      window.push(noisy);
     }
-    last_interval_sq += last_interval.predict(1.0).translation().squaredNorm();
-    window_sq += window.predict(1.0).translation().squaredNorm();
+    last_frame_sq += last_frame.predict().translation().squaredNorm();
+    window_sq += window.predict().translation().squaredNorm();
   }
-  const double last_interval_rms = std::sqrt(last_interval_sq / kTrials);
+  const double last_frame_rms = std::sqrt(last_frame_sq / kTrials);
   const double window_rms = std::sqrt(window_sq / kTrials);
-  INFO("rms guess: last interval " << last_interval_rms * 1000 << " mm, 0.3 s window " << window_rms * 1000 << " mm");
+  INFO("rms guess: last frame " << last_frame_rms * 1000 << " mm, 9-frame window " << window_rms * 1000 << " mm");
   // Noise of a difference of two poses: 0.5 mm * sqrt(2) * sqrt(3) axes ~ 1.2 mm.
-  CHECK(last_interval_rms > 0.0009);
-  CHECK(last_interval_rms < 0.0016);
-  CHECK(window_rms < last_interval_rms / 6.0);
+  CHECK(last_frame_rms > 0.0009);
+  CHECK(last_frame_rms < 0.0016);
+  CHECK(window_rms < last_frame_rms / 6.0);
 }
 
 TEST_CASE("constrained solve: a direction weak before is ramped back in through the rejoin band",

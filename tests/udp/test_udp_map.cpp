@@ -17,6 +17,7 @@
 
 #include "core/crc32.hpp"
 #include "core/error.hpp"
+#include "core/little_endian.hpp"
 #include "support/counting_allocator.hpp"
 #include "udp/map_reassembler.hpp"
 #include "udp/map_sender.hpp"
@@ -139,6 +140,7 @@ TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]
   header.degraded_bits = 0x51525354;
   header.crc32 = 0x61626364;
   header.stream_id = 0x71727374;
+  header.pose_state = 0x81828384;
   std::array<std::uint8_t, travd::udp::kHeaderBytes> bytes{};
   travd::udp::write_header(header, bytes);
 
@@ -147,7 +149,7 @@ TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]
   CHECK(bytes[2] == 'D');
   CHECK(bytes[3] == 'U');
   CHECK(bytes[4] == 1);   // version, low byte first
-  CHECK(bytes[6] == 64);  // header size
+  CHECK(bytes[6] == 72);  // header size
   CHECK(bytes[8] == 0x08);
   CHECK(bytes[15] == 0x01);
   CHECK(bytes[16] == 0x18);
@@ -165,6 +167,10 @@ TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]
   CHECK(bytes[52] == 0x54);
   CHECK(bytes[56] == 0x64);
   CHECK(bytes[63] == 0x71);
+  CHECK(bytes[64] == 0x84);
+  CHECK(bytes[67] == 0x81);
+  CHECK(bytes[68] == 0);  // reserved
+  CHECK(bytes[71] == 0);
 
   // On this (little-endian) host the C struct overlays the bytes.
   travd_udp_header overlay{};
@@ -173,6 +179,7 @@ TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]
   CHECK(overlay.map_sequence == header.map_sequence);
   CHECK(overlay.origin_x_mm == -800);
   CHECK(overlay.stream_id == header.stream_id);
+  CHECK(overlay.pose_state == header.pose_state);
 
   const auto back = travd::udp::read_header(bytes);
   CHECK(back.map_sequence == header.map_sequence);
@@ -183,6 +190,13 @@ TEST_CASE("header bytes follow the layout of travd_udp.h, little-endian", "[udp]
   CHECK(back.origin_y_mm == header.origin_y_mm);
   CHECK(back.degraded_bits == header.degraded_bits);
   CHECK(back.crc32 == header.crc32);
+  CHECK(back.pose_state == header.pose_state);
+
+  // A datagram from a sender of the first version-1 header (64 bytes, no
+  // pose_state) still reads, pose_state 0 ("not reported").
+  bytes[6] = 64;
+  CHECK(travd::udp::read_header(std::span<const std::uint8_t>(bytes).first(64)).pose_state == 0);
+  CHECK(travd::udp::read_header(bytes).pose_state == 0);
 }
 
 TEST_CASE("the crc32 field is CRC-32/IEEE of the datagram with the field zeroed", "[udp]") {
@@ -193,7 +207,7 @@ TEST_CASE("the crc32 field is CRC-32/IEEE of the datagram with the field zeroed"
     const auto datagram = encoder.datagram(k);
     std::vector<std::uint8_t> zeroed(datagram.begin(), datagram.end());
     std::memset(zeroed.data() + TRAVD_UDP_CRC32_OFFSET, 0, 4);
-    CHECK(travd::udp::read_header(datagram.first<travd::udp::kHeaderBytes>()).crc32 == travd::crc32_ieee(zeroed));
+    CHECK(travd::udp::read_header(datagram).crc32 == travd::crc32_ieee(zeroed));
   }
 }
 
@@ -201,10 +215,10 @@ TEST_CASE("encode then reassemble gives the exact window, in any chunk order", "
   const TraversabilityMap map = make_map();
   MapDatagramEncoder encoder(64, 48, 0xABCD);
   const Eigen::Vector2d centre(0.5, -0.3);  // cell (12, -8)
-  encoder.encode(map, {centre, 123456789ull, 0x5u, 42});
-  // 64 x 48 = 3072 cells = 8 full datagrams of 352 + one of 256.
+  encoder.encode(map, {centre, 123456789ull, 0x5u, 42, 0x04000802u});
+  // 64 x 48 = 3072 cells = 8 full datagrams of 350 + one of 272.
   REQUIRE(encoder.datagram_count() == 9);
-  CHECK(encoder.datagram(8).size() == 64 + 256 * 4);
+  CHECK(encoder.datagram(8).size() == 72 + 272 * 4);
 
   MapReassembler reassembler;
   for (std::size_t k = encoder.datagram_count(); k-- > 1;) {
@@ -215,6 +229,7 @@ TEST_CASE("encode then reassemble gives the exact window, in any chunk order", "
   CHECK(received.map_sequence == 42);
   CHECK(received.capture_timestamp_ns == 123456789ull);
   CHECK(received.degraded_bits == 0x5u);
+  CHECK(received.pose_state == 0x04000802u);
   CHECK(received.stream_id == 0xABCD);
   CHECK(received.width_cells == 64);
   CHECK(received.height_cells == 48);
@@ -235,13 +250,13 @@ TEST_CASE("a 200x200 window fits datagrams of at most 1472 bytes", "[udp]") {
   const TraversabilityMap map = make_map();
   MapDatagramEncoder encoder(200, 200, 1);
   encoder.encode(map, {Eigen::Vector2d(0.5, -0.3), 1, 0, 7});
-  // 40000 cells / 352 per datagram -> 114 datagrams.
-  REQUIRE(encoder.datagram_count() == 114);
+  // 40000 cells / 350 per datagram -> 115 datagrams.
+  REQUIRE(encoder.datagram_count() == 115);
   std::size_t cells = 0;
   for (std::size_t k = 0; k < encoder.datagram_count(); ++k) {
     const auto datagram = encoder.datagram(k);
     CHECK(datagram.size() <= 1472);
-    const auto header = travd::udp::read_header(datagram.first<travd::udp::kHeaderBytes>());
+    const auto header = travd::udp::read_header(datagram);
     CHECK(header.first_cell_index == cells);
     cells += header.cell_count;
   }
@@ -425,4 +440,27 @@ TEST_CASE("start-up errors name the address", "[udp]") {
     if (has_ipv6_loopback) CHECK(error_of("::1", 7000, 1) == "no error");
   }
   CHECK_THAT(error_of("::g", 7000, 1), Catch::StartsWith("[::g]:7000: not a numeric"));
+}
+
+TEST_CASE("datagrams with the first 64-byte version-1 header still reassemble, pose_state 0", "[udp]") {
+  const TraversabilityMap map = make_map();
+  MapDatagramEncoder encoder(64, 48, 3);
+  encoder.encode(map, {Eigen::Vector2d(0.5, -0.3), 77, 0x2u, 5, 0x04000802u});
+  MapReassembler reassembler;
+  MapReassembler::Result last = MapReassembler::Result::kAccepted;
+  for (std::size_t k = 0; k < encoder.datagram_count(); ++k) {
+    // Drop pose_state and reserved (bytes 64..71), say header_size 64, sign again.
+    const auto sent = encoder.datagram(k);
+    std::vector<std::uint8_t> old(sent.begin(), sent.begin() + 64);
+    old.insert(old.end(), sent.begin() + 72, sent.end());
+    old[6] = 64;
+    old[7] = 0;
+    travd::store_le32(old.data() + TRAVD_UDP_CRC32_OFFSET, travd::udp::datagram_crc(old));
+    last = reassembler.feed(old);
+  }
+  REQUIRE(last == MapReassembler::Result::kCompleted);
+  CHECK(reassembler.last_map().pose_state == 0);
+  CHECK(reassembler.last_map().degraded_bits == 0x2u);
+  CHECK(count_mismatches(reassembler.last_map(), 12 - 32, -8 - 24) == 0);
+  CHECK(reassembler.counters().rejected() == 0);
 }

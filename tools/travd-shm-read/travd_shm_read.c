@@ -136,6 +136,10 @@ static void print_header(const void* copy) {
   printf("capture_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->capture_time_ns, age_ms(h->capture_time_ns));
   printf("publish_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->publish_time_ns, age_ms(h->publish_time_ns));
   printf("writer_pid       %u\n", h->writer_pid);
+  printf("pose_state       0x%08x (source %s, %s, reason %s, weak axes 0x%02x)\n", h->pose_state,
+         travd_pose_source_name(TRAVD_POSE_STATE_SOURCE(h->pose_state)),
+         travd_pose_status_name(TRAVD_POSE_STATE_STATUS(h->pose_state)),
+         travd_pose_reason_name(TRAVD_POSE_STATE_REASON(h->pose_state)), TRAVD_POSE_STATE_WEAK_AXES(h->pose_state));
   printf("cells            unobserved %u, unknown %u, traversable %u, non-traversable %u%s\n", counts[0], counts[1],
          counts[2], counts[3],
          (counts[0] == h->count_unobserved && counts[1] == h->count_unknown && counts[2] == h->count_traversable &&

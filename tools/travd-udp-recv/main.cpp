@@ -41,7 +41,7 @@ int open_receiver(const std::string& bind_address, std::uint16_t port, int& gran
     ::freeaddrinfo(resolved);
     return -error;
   }
-  // A 200x200 window arrives as a burst of 114 datagrams; the default
+  // A 200x200 window arrives as a burst of 115 datagrams; the default
   // receive buffer (net.core.rmem_default) can overflow before we read.
   const int wanted = 4 << 20;
   (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &wanted, sizeof(wanted));
@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
     const auto& counters = reassembler.counters();
     std::printf("seq=%llu chunks=%u window=%ux%u cell=%umm origin=(%d,%d)mm degraded=0x%08x "
                 "unobserved=%zu unknown=%zu traversable=%zu non_traversable=%zu "
-                "crc_failures=%llu (+%llu) bad=%llu incomplete=%llu stale=%llu\n",
+                "crc_failures=%llu (+%llu) bad=%llu incomplete=%llu stale=%llu pose=%s/%s/%s weak_axes=0x%02x\n",
                 static_cast<unsigned long long>(map.map_sequence), static_cast<unsigned>(map.chunk_count),
                 static_cast<unsigned>(map.width_cells), static_cast<unsigned>(map.height_cells),
                 static_cast<unsigned>(map.cell_size_mm), map.origin_x_mm, map.origin_y_mm, map.degraded_bits,
@@ -125,7 +125,11 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(counters.crc_failures - crc_failures_at_last_map),
                 static_cast<unsigned long long>(counters.rejected()),
                 static_cast<unsigned long long>(counters.incomplete_dropped),
-                static_cast<unsigned long long>(counters.stale));
+                static_cast<unsigned long long>(counters.stale),
+                travd_pose_source_name(TRAVD_POSE_STATE_SOURCE(map.pose_state)),
+                travd_pose_status_name(TRAVD_POSE_STATE_STATUS(map.pose_state)),
+                travd_pose_reason_name(TRAVD_POSE_STATE_REASON(map.pose_state)),
+                static_cast<unsigned>(TRAVD_POSE_STATE_WEAK_AXES(map.pose_state)));
     std::fflush(stdout);
     crc_failures_at_last_map = counters.crc_failures;
   }
