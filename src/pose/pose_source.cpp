@@ -8,7 +8,7 @@
 namespace travd::pose {
 namespace {
 
-static_assert(static_cast<std::size_t>(PoseReason::kIcpNoStart) + 1 == kPoseReasonCount);
+static_assert(static_cast<std::size_t>(PoseReason::kOdometryImplausible) + 1 == kPoseReasonCount);
 static_assert(static_cast<std::size_t>(PoseFit::kContended) + 1 == kPoseFitCount);
 
 PoseEstimate unavailable(PoseReason reason) noexcept {
@@ -52,6 +52,7 @@ const char* to_string(PoseReason reason) noexcept {
     case PoseReason::kIcpDegenerate: return "icp_degenerate";
     case PoseReason::kIcpLost: return "icp_lost";
     case PoseReason::kIcpNoStart: return "icp_no_start";
+    case PoseReason::kOdometryImplausible: return "odometry_implausible";
   }
   return "unknown";
 }
@@ -132,9 +133,14 @@ PoseEstimate UdpOdometryPoseSource::lookup(const PoseQuery& query) noexcept {
   by_fit_[static_cast<std::size_t>(odometry.fit)].fetch_add(1, std::memory_order_relaxed);
   const Level level = level_for(query.gravity_cam);
   if (level.level_from_camera == nullptr) return record(unavailable(PoseReason::kNoGravity));
-  if (!odometry.has_pose()) return record(unavailable(reason_for(odometry.fit)));
+  const bool refusing = receiver_.refusing();
+  if (!odometry.has_pose()) {
+    return record(unavailable(refusing ? PoseReason::kOdometryImplausible : reason_for(odometry.fit)));
+  }
   const CameraToMap camera_to_map = compose_camera_to_map(*level.level_from_camera, odometry.pose.position_m,
                                                           heading_rad(odometry.pose.orientation), mount_);
+  // The base's odometry went wild: the last plausible pose is held, and said to be.
+  if (refusing) return record(pose_estimate(camera_to_map, PoseStatus::kUnreliable, PoseReason::kOdometryImplausible));
   // Odometry problems are named first: they move the map, a held tilt only tips it.
   if (!odometry.trustworthy()) {
     return record(pose_estimate(camera_to_map, PoseStatus::kUnreliable, reason_for(odometry.fit)));
@@ -174,6 +180,9 @@ UdpOdometryPoseSourceConfig udp_source_config(const PoseConfig& config) {
     throw std::invalid_argument("PoseConfig: udp_port must be in [0, 65535]");
   }
   udp.receiver.port = static_cast<std::uint16_t>(config.udp_port);
+  udp.receiver.max_position_m = config.max_position_m;
+  udp.receiver.max_odometry_speed_mps = config.max_odometry_speed_mps;
+  udp.receiver.max_odometry_turn_rate_deg_s = config.max_odometry_turn_rate_deg_s;
   udp.history.max_interpolation_gap_s = config.max_interpolation_gap_s;
   udp.history.max_extrapolation_s = config.max_extrapolation_s;
   udp.mount = config.mount;

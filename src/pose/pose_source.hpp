@@ -62,8 +62,9 @@ enum class PoseReason : std::uint8_t {
   kIcpDegenerate,       // depth odometry: some directions unobserved, taken from the prior / constant velocity
   kIcpLost,             // depth odometry lost track: the frame is not fused, the model restarts at the prediction
   kIcpNoStart,          // depth odometry has no start pose yet (no gravity, no prior)
+  kOdometryImplausible,  // the newest odometry datagram was refused as implausible (position, speed, turn rate)
 };
-inline constexpr std::size_t kPoseReasonCount = 11;
+inline constexpr std::size_t kPoseReasonCount = 12;
 [[nodiscard]] const char* to_string(PoseStatus status) noexcept;
 [[nodiscard]] const char* to_string(PoseReason reason) noexcept;
 
@@ -181,7 +182,10 @@ struct UdpOdometryPoseSourceConfig {
 // usually newer than the last odometry sample by up to one odometry period);
 // counters().by_fit shows how often that happens. Outside the limits the
 // nearest odometry sample is held and the answer is kUnreliable with the
-// reason; with no odometry or no gravity ever, kUnavailable.
+// reason; with no odometry or no gravity ever, kUnavailable. While the
+// receiver refuses implausible datagrams (refusing()), the held pose is
+// kUnreliable with kOdometryImplausible (kUnavailable when none was ever
+// accepted): the map says why it stopped following the base.
 class UdpOdometryPoseSource final : public PoseSource {
  public:
   explicit UdpOdometryPoseSource(const UdpOdometryPoseSourceConfig& config);
@@ -221,6 +225,13 @@ struct PoseConfig {
   int udp_port = TRAVD_ODOM_DEFAULT_PORT;  // 0 = any free port (tests)
   double max_interpolation_gap_s = 0.2;
   double max_extrapolation_s = 0.1;
+  // The odometry plausibility gate (pose/udp_odometry.hpp): a datagram with
+  // a coordinate beyond max_position_m, or moving the base faster than
+  // max_odometry_speed_mps / turning it faster than max_odometry_turn_rate_deg_s
+  // since the newest accepted one, is refused and the frames flagged.
+  double max_position_m = 10000.0;
+  double max_odometry_speed_mps = 5.0;
+  double max_odometry_turn_rate_deg_s = 360.0;
   // Where the camera sits on the base ("udp" uses all of it; "none" lifts
   // the map by camera_z_m so the floor is at z = 0; "replay" none of it).
   CameraMount mount;

@@ -48,6 +48,14 @@ UdpOdometryReceiver::UdpOdometryReceiver(const UdpOdometryConfig& config, PoseHi
     fail("max_receipt_skew_s must be finite and > 0");
   }
   max_receipt_skew_ns_ = static_cast<std::int64_t>(config.max_receipt_skew_s * 1e9);
+  for (const double limit : {config.max_position_m, config.max_odometry_speed_mps, config.max_odometry_turn_rate_deg_s}) {
+    if (!std::isfinite(limit) || limit <= 0.0) {
+      fail("max_position_m, max_odometry_speed_mps and max_odometry_turn_rate_deg_s must be finite and > 0");
+    }
+  }
+  max_position_m_ = config.max_position_m;
+  max_speed_mps_ = config.max_odometry_speed_mps;
+  max_turn_rate_rad_s_ = config.max_odometry_turn_rate_deg_s * (M_PI / 180.0);
 
   // Numeric only: DNS could block start-up on a robot whose network is not up.
   addrinfo hints{};
@@ -70,6 +78,12 @@ UdpOdometryReceiver::UdpOdometryReceiver(const UdpOdometryConfig& config, PoseHi
   const int bind_error = errno;
   ::freeaddrinfo(resolved);
   if (bound != 0) fail(std::string("cannot bind odometry UDP socket: ") + std::strerror(bind_error));
+  // The kernel's count of datagrams dropped on a full receive buffer comes
+  // with every datagram read: a flood is then visible, not just lost.
+  const int on = 1;
+  if (::setsockopt(socket_fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on)) != 0) {
+    fail(std::string("setsockopt(SO_RXQ_OVFL) on the odometry UDP socket: ") + std::strerror(errno));
+  }
 
   sockaddr_storage local{};
   socklen_t local_size = sizeof(local);
@@ -126,8 +140,15 @@ void UdpOdometryReceiver::drain() noexcept {
   // one, but MSG_TRUNC reports the true length anyway; the room is for
   // future versions that append fields.
   std::array<std::uint8_t, 1024> buffer{};
+  alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(std::uint32_t))> control{};
   while (!stop_requested_.load(std::memory_order_relaxed)) {
-    const ssize_t received = ::recv(socket_fd_, buffer.data(), buffer.size(), MSG_DONTWAIT | MSG_TRUNC);
+    iovec io{buffer.data(), buffer.size()};
+    msghdr message{};
+    message.msg_iov = &io;
+    message.msg_iovlen = 1;
+    message.msg_control = control.data();
+    message.msg_controllen = control.size();
+    const ssize_t received = ::recvmsg(socket_fd_, &message, MSG_DONTWAIT | MSG_TRUNC);
     if (received < 0) {
       const int error = errno;
       if (error == EAGAIN || error == EWOULDBLOCK) return;
@@ -135,6 +156,13 @@ void UdpOdometryReceiver::drain() noexcept {
       count(receive_errors_);
       last_errno_.store(error, std::memory_order_relaxed);
       return;
+    }
+    for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+        std::uint32_t drops = 0;  // the socket's total since it was created (wraps at 2^32)
+        std::memcpy(&drops, CMSG_DATA(c), sizeof(drops));
+        kernel_drops_.store(drops, std::memory_order_relaxed);
+      }
     }
     const auto length = static_cast<std::size_t>(received);
     const std::int64_t monotonic_ns = now_ns(CLOCK_MONOTONIC);
@@ -184,6 +212,11 @@ std::atomic<std::uint64_t>& UdpOdometryReceiver::classify(std::span<const std::u
   sample.time_s = static_cast<double>(monotonic_ns) * 1e-9;
   sample.position_m = message.position_m;
   sample.orientation = message.orientation;
+  if (std::atomic<std::uint64_t>* implausible = check_plausible(sample)) {
+    refusing_.store(true, std::memory_order_relaxed);
+    note_sequence(message.sequence);
+    return *implausible;
+  }
   switch (history_.insert(sample)) {
     case InsertResult::kAccepted: break;
     case InsertResult::kOutOfOrder: return out_of_order_;
@@ -191,16 +224,41 @@ std::atomic<std::uint64_t>& UdpOdometryReceiver::classify(std::span<const std::u
     case InsertResult::kInvalid: return bad_value_;
   }
   if (realtime) count(realtime_stamped_);
+  have_accepted_ = true;
+  last_accepted_ = sample;
+  refusing_.store(false, std::memory_order_relaxed);
   newest_measurement_ns_.store(static_cast<std::uint64_t>(monotonic_ns), std::memory_order_relaxed);
-  // Only accepted datagrams move the expected sequence, so a rejected one
-  // is not also reported as lost. Unsigned difference handles the wrap.
+  note_sequence(message.sequence);
+  return accepted_;
+}
+
+void UdpOdometryReceiver::note_sequence(std::uint32_t sequence) noexcept {
+  // Only datagrams that passed the wire checks (accepted, or refused as
+  // implausible) move the expected sequence, so a rejected one is not also
+  // reported as lost. Unsigned difference handles the wrap.
   if (have_sequence_) {
-    const std::uint32_t step = message.sequence - last_sequence_;
+    const std::uint32_t step = sequence - last_sequence_;
     if (step > 1 && step < 0x80000000u) sequence_gaps_.fetch_add(step - 1, std::memory_order_relaxed);
   }
   have_sequence_ = true;
-  last_sequence_ = message.sequence;
-  return accepted_;
+  last_sequence_ = sequence;
+}
+
+std::atomic<std::uint64_t>* UdpOdometryReceiver::check_plausible(const BasePose& sample) noexcept {
+  if (sample.position_m.cwiseAbs().maxCoeff() > max_position_m_) {
+    return &implausible_position_;
+  }
+  if (!have_accepted_) return nullptr;
+  const double dt_s = sample.time_s - last_accepted_.time_s;
+  // Not newer: the history refuses it as out of order or a duplicate.
+  if (!(dt_s > 0.0)) return nullptr;
+  const double step_m = (sample.position_m - last_accepted_.position_m).norm();
+  const double turn_rad = sample.orientation.angularDistance(last_accepted_.orientation);
+  if (step_m > max_speed_mps_ * dt_s + kPlausibilitySlack_m ||
+      turn_rad > max_turn_rate_rad_s_ * dt_s + kPlausibilitySlack_deg * (M_PI / 180.0)) {
+    return &implausible_motion_;
+  }
+  return nullptr;
 }
 
 OdometryReceiverCounters UdpOdometryReceiver::counters() const noexcept {
@@ -222,6 +280,10 @@ OdometryReceiverCounters UdpOdometryReceiver::counters() const noexcept {
   c.sequence_gaps = get(sequence_gaps_);
   c.realtime_stamped = get(realtime_stamped_);
   c.receive_errors = get(receive_errors_);
+  c.implausible_position = get(implausible_position_);
+  c.implausible_motion = get(implausible_motion_);
+  c.kernel_drops = get(kernel_drops_);
+  c.refusing = refusing_.load(std::memory_order_relaxed);
   c.last_errno = last_errno_.load(std::memory_order_relaxed);
   c.newest_measurement_ns = get(newest_measurement_ns_);
   return c;

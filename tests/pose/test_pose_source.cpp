@@ -120,6 +120,9 @@ TEST_CASE("udp odometry composes gravity, the interpolated base pose and the mou
   config.mount.camera_x_m = 0.3;
   config.mount.camera_z_m = 0.5;
   config.mount.camera_yaw_deg = -90.0;  // looking to the right of the base
+  // The drive below (10 m/s, 900 deg/s) is brisk for the geometry's sake.
+  config.receiver.max_odometry_speed_mps = 20.0;
+  config.receiver.max_odometry_turn_rate_deg_s = 1000.0;
   UdpOdometryPoseSource source(config);
   CHECK(std::string(source.name()) == "udp");
   source.start();
@@ -174,6 +177,57 @@ TEST_CASE("udp odometry composes gravity, the interpolated base pose and the mou
   CHECK(c.by_fit[static_cast<std::size_t>(PoseFit::kTooNew)] == 1);
   CHECK(reason_count(c, PoseReason::kOdometryTooNew) == 1);
   CHECK(c.receiver.accepted == 2);
+  CHECK(c.history.inserted == 2);
+}
+
+TEST_CASE("implausible odometry is refused and the frames say so", "[pose_source]") {
+  UdpOdometryPoseSourceConfig config;
+  config.receiver.port = 0;
+  UdpOdometryPoseSource source(config);  // defaults: 10 km, 5 m/s, 360 deg/s
+  source.start();
+  LoopbackSender sender(source.receiver().bound_port());
+  PoseQuery query;
+  query.gravity_cam = kLevelGravity;
+
+  // The first datagram ever is absurd (a valid CRC, 1e300 m): no pose at all, and why.
+  const std::int64_t t0 = monotonic_now_ns() - 300 * kMs;
+  REQUIRE(sender.send(datagram(1, t0, {1e300, 0, 0}, 0.0)));
+  REQUIRE(wait_for([&] { return source.receiver().counters().datagrams == 1; }));
+  query.capture_time_s = static_cast<double>(t0) * 1e-9;
+  PoseEstimate e = source.lookup(query);
+  CHECK(e.status == PoseStatus::kUnavailable);
+  CHECK(e.reason == PoseReason::kOdometryImplausible);
+
+  // A plausible pose, then a 1e6 m one and a 50 m jump in 50 ms: the map
+  // keeps the plausible pose, flagged, until plausible odometry returns.
+  REQUIRE(sender.send(datagram(2, t0 + 100 * kMs, {1, 2, 0}, 0.0)));
+  REQUIRE(wait_for([&] { return source.receiver().counters().datagrams == 2; }));
+  query.capture_time_s = static_cast<double>(t0 + 100 * kMs) * 1e-9;
+  CHECK(source.lookup(query).status == PoseStatus::kGood);
+  REQUIRE(sender.send(datagram(3, t0 + 150 * kMs, {1e6, 2, 0}, 0.0)));
+  REQUIRE(sender.send(datagram(4, t0 + 150 * kMs, {51, 2, 0}, 0.0)));
+  REQUIRE(wait_for([&] { return source.receiver().counters().datagrams == 4; }));
+  e = source.lookup(query);
+  CHECK(e.status == PoseStatus::kUnreliable);
+  CHECK(e.reason == PoseReason::kOdometryImplausible);
+  CHECK(e.camera_to_map.translation().x() == Approx(1.0).margin(1e-9));
+  CHECK(e.camera_to_map.translation().y() == Approx(2.0).margin(1e-9));
+
+  REQUIRE(sender.send(datagram(5, t0 + 200 * kMs, {1.2, 2, 0}, 0.0)));  // 2 m/s since the last accepted
+  REQUIRE(wait_for([&] { return source.receiver().counters().datagrams == 5; }));
+  query.capture_time_s = static_cast<double>(t0 + 150 * kMs) * 1e-9;
+  e = source.lookup(query);
+  CHECK(e.status == PoseStatus::kGood);
+  CHECK(e.camera_to_map.translation().x() == Approx(1.1).margin(1e-9));
+  source.stop();
+
+  const PoseSourceCounters c = source.counters();
+  CHECK(c.receiver.implausible_position == 2);
+  CHECK(c.receiver.implausible_motion == 1);
+  CHECK(c.receiver.accepted == 2);
+  CHECK(c.receiver.sequence_gaps == 0);  // refused, not lost
+  CHECK_FALSE(c.receiver.refusing);
+  CHECK(reason_count(c, PoseReason::kOdometryImplausible) == 2);
   CHECK(c.history.inserted == 2);
 }
 

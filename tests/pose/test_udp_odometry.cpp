@@ -28,6 +28,10 @@ UdpOdometryConfig loopback_any_port() {
   UdpOdometryConfig c;
   c.listen_host = "127.0.0.1";
   c.port = 0;
+  // The drives below jump for the arithmetic's sake; the plausibility gate
+  // has its own test case.
+  c.max_odometry_speed_mps = 1000.0;
+  c.max_odometry_turn_rate_deg_s = 10000.0;
   return c;
 }
 
@@ -214,4 +218,87 @@ TEST_CASE("lookups while the receiver thread inserts", "[udp_odometry][concurren
   CHECK(wrong == 0);
   CHECK(trustworthy > 0);
   CHECK(receiver.counters().accepted == static_cast<std::uint64_t>(kDatagrams));
+}
+
+TEST_CASE("datagrams with a valid CRC but an impossible pose are refused and counted", "[udp_odometry]") {
+  PoseHistory history(history_config());
+  UdpOdometryConfig config = loopback_any_port();
+  config.max_position_m = 1000.0;
+  config.max_odometry_speed_mps = 2.0;
+  config.max_odometry_turn_rate_deg_s = 90.0;
+  UdpOdometryReceiver receiver(config, history);  // not started: the test is the writer
+  const std::int64_t now_ns = 50'000 * kMs;
+  auto handle = [&](std::uint32_t sequence, std::int64_t t_ns, const Eigen::Vector3d& p, double yaw) {
+    receiver.handle_datagram(datagram(sequence, t_ns, p, yaw), now_ns, now_ns);
+  };
+  handle(1, now_ns - 900 * kMs, {1e300, 0, 0}, 0.0);  // nothing accepted yet: the position alone
+  CHECK(receiver.refusing());
+  handle(2, now_ns - 900 * kMs, {0, -1e6, 0}, 0.0);
+  handle(3, now_ns - 900 * kMs, {0, 0, 1000.5}, 0.0);
+  handle(4, now_ns - 800 * kMs, {10, 20, 0}, 0.0);  // the first plausible one
+  CHECK_FALSE(receiver.refusing());
+  handle(5, now_ns - 700 * kMs, {10.3, 20, 0}, 0.0);        // 3 m/s > 2 m/s + 5 cm
+  handle(6, now_ns - 700 * kMs, {10, 20, 0}, 30 * kDeg);   // 300 deg/s > 90 deg/s + 2 deg
+  CHECK(receiver.refusing());
+  handle(7, now_ns - 650 * kMs, {10.2, 20, 0}, 10 * kDeg);  // 1.3 m/s and 67 deg/s since sample 4
+  CHECK_FALSE(receiver.refusing());
+  // A relocalised base (5 m away) is taken once 5 m at 2 m/s has become possible.
+  handle(8, now_ns - 500 * kMs, {15.2, 20, 0}, 10 * kDeg);
+  handle(9, now_ns + 2000 * kMs, {15.2, 20, 0}, 10 * kDeg);  // beyond the 1 s skew: bad_timestamp
+  handle(10, now_ns + 900 * kMs, {15.2, 20, 0}, 10 * kDeg);  // 1.55 s after sample 7: 3.15 m allowed
+  handle(11, now_ns + 950 * kMs, {15.2, 20, 0}, 10 * kDeg);
+  receiver.handle_datagram(datagram(12, now_ns + 2000 * kMs, {15.2, 20, 0}, 10 * kDeg), now_ns + 2500 * kMs,
+                           now_ns + 2500 * kMs);  // 2.65 s after sample 7 (5.35 m allowed): accepted
+
+  const OdometryReceiverCounters c = receiver.counters();
+  CHECK(c.datagrams == 12);
+  CHECK(c.implausible_position == 3);
+  CHECK(c.implausible_motion == 5);  // 5, 6, 8, 10, 11
+  CHECK(c.bad_timestamp == 1);
+  CHECK(c.accepted == 3);            // 4, 7, 12
+  CHECK(c.sequence_gaps == 1);       // only 9, refused before its pose was known
+  CHECK(c.rejected() == 9);
+  CHECK_FALSE(c.refusing);
+  CHECK(history.counters().inserted == 3);
+  // Nothing implausible reached the history.
+  const PoseLookup newest = history.lookup(static_cast<double>(now_ns + 2000 * kMs) * 1e-9);
+  CHECK(newest.pose.position_m.x() == Approx(15.2).margin(1e-9));
+  const PoseLookup between = history.lookup(static_cast<double>(now_ns - 725 * kMs) * 1e-9);
+  REQUIRE(between.fit == PoseFit::kInterpolated);
+  CHECK(between.pose.position_m.x() == Approx(10.1).margin(1e-9));
+}
+
+TEST_CASE("datagrams the kernel drops under a flood are counted (SO_RXQ_OVFL)", "[udp_odometry]") {
+  PoseHistory history(history_config());
+  UdpOdometryConfig config = loopback_any_port();
+  config.max_receipt_skew_s = 600.0;  // a loaded machine may take long to drain the queue
+  UdpOdometryReceiver receiver(config, history);
+  LoopbackSender sender(receiver.bound_port());
+  // The receiver thread is not running yet, so the socket's buffer fills
+  // whatever the machine's load: the kernel must drop some of these.
+  constexpr std::uint32_t kFlood = 20000;
+  std::uint32_t sent = 0;
+  const std::int64_t t0 = monotonic_now_ns();
+  for (std::uint32_t i = 1; i <= kFlood; ++i) {
+    if (sender.send(datagram(i, t0 + static_cast<std::int64_t>(i) * 1000, {0, 0, 0}, 0.0))) ++sent;
+  }
+  receiver.start();
+  // One more after the flood: once it is read, everything sent before it
+  // was read or dropped, and it carries the drop count. It may itself meet
+  // a queue still full, so it is repeated until one is read.
+  bool drained = false;
+  for (std::uint32_t k = 1; k <= 200 && !drained; ++k) {
+    const std::int64_t stamp_ns = t0 + static_cast<std::int64_t>(kFlood + k) * 1000;
+    if (sender.send(datagram(kFlood + k, stamp_ns, {0, 0, 0}, 0.0))) ++sent;
+    drained = wait_for([&] { return receiver.counters().newest_measurement_ns == static_cast<std::uint64_t>(stamp_ns); },
+                       std::chrono::milliseconds(200));
+  }
+  REQUIRE(drained);
+  receiver.stop();
+  const OdometryReceiverCounters c = receiver.counters();
+  INFO("sent " << sent << ", read " << c.datagrams << ", kernel drops " << c.kernel_drops);
+  CHECK(c.kernel_drops > 0);
+  CHECK(c.datagrams + c.kernel_drops == sent);
+  // The drops are also seen as gaps in the sequence numbers.
+  CHECK(c.sequence_gaps == c.kernel_drops);
 }
