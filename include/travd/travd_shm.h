@@ -15,8 +15,28 @@
  *    changes size while it exists. A restarted daemon unlinks the old segment
  *    and creates a new one under the same name, so a reader that still has the
  *    old one mapped keeps valid (stale) memory and never gets SIGBUS; it should
- *    reopen the name when map_sequence/publish_time_ns stop advancing or when
- *    TRAVD_SHM_DEGRADED_WRITER_STOPPED is set.
+ *    reopen the name when the writer is no longer live (below) and the name
+ *    then refers to another segment (compare fstat's st_dev/st_ino of a
+ *    fresh shm_open(name) with the mapped one's, or writer_pid).
+ *
+ * Liveness rule (what a controller must check before trusting a map; a
+ * daemon killed with SIGKILL cannot set WRITER_STOPPED, so its last map
+ * would otherwise look current forever):
+ *  - The writer advances heartbeat_ns (CLOCK_MONOTONIC) with every publish
+ *    and at least every TRAVD_SHM_HEARTBEAT_PERIOD_MS without one (no new
+ *    frames, a stale camera), for as long as its publishing thread runs.
+ *  - The map is live only while WRITER_STOPPED is clear and
+ *      now - heartbeat_ns <= liveness_max_age_ms (the writer's statement;
+ *      TRAVD_SHM_LIVENESS_MAX_AGE_MS when 0).
+ *    Past that age, treat the map as stale: the writer died, hangs or was
+ *    stopped (SIGSTOP); stop relying on it and look for a new segment.
+ *  - heartbeat_ns == 0 means a writer that does not report a heartbeat
+ *    (an older travd of the same layout); fall back to publish_time_ns.
+ *  - writer_pid is a hint on top, not the rule: kill(writer_pid, 0) failing
+ *    with ESRCH says the writer is gone at once, without waiting for the
+ *    age; EPERM means it exists. A pid can be reused and means nothing
+ *    across pid namespaces, so a live pid never overrules a stale heartbeat.
+ *  travd_shm_liveness() below applies the rule to a copy.
  *  - Host byte order and native alignment: the segment never leaves the
  *    machine. On a little-endian host the first four bytes read "TRVD".
  *  - All times are CLOCK_MONOTONIC nanoseconds (immune to NTP/manual clock
@@ -91,7 +111,12 @@
  *   160   4  uint32  count_traversable
  *   164   4  uint32  count_non_traversable
  *   168   4  uint32  writer_pid       process id of the daemon
- *   172  20  uint32  reserved[5]      zero
+ *   172   4  uint32  reserved_172     zero
+ *   176   8  uint64  heartbeat_ns     CLOCK_MONOTONIC time the writer last
+ *                                     showed it lives (0 = not reported)
+ *   184   4  uint32  liveness_max_age_ms the writer's stated maximum age of
+ *                                     heartbeat_ns (0 = not reported)
+ *   188   4  uint32  reserved_188     zero
  *   192               end of header
  *
  * Cell, byte by byte:
@@ -118,6 +143,12 @@ extern "C" {
 /* Largest window side the writer accepts (a 8192^2 window is 256 MiB). */
 #define TRAVD_SHM_MAX_SIDE_CELLS 8192u
 
+/* The liveness rule's figures (see the top of this file). The writer beats
+ * every 100 ms (its publishing thread wakes at least that often); the stated
+ * maximum age leaves a loaded machine room to be late by several beats. */
+#define TRAVD_SHM_HEARTBEAT_PERIOD_MS 100u
+#define TRAVD_SHM_LIVENESS_MAX_AGE_MS 1000u
+
 /* travd_shm_cell.state: the daemon's classification of the cell. */
 #define TRAVD_SHM_STATE_UNOBSERVED 0u      /* never seen */
 #define TRAVD_SHM_STATE_UNKNOWN 1u         /* seen, but evidence undecided */
@@ -133,6 +164,10 @@ extern "C" {
 #define TRAVD_SHM_DEGRADED_POSE_UNRELIABLE (1u << 1) /* pose/IMU lost or suspect */
 #define TRAVD_SHM_DEGRADED_TRUNCATED_VIEW (1u << 2)  /* view truncated near the robot */
 #define TRAVD_SHM_DEGRADED_OVERRUN (1u << 3)         /* processing behind real time */
+/* The robot's pose could not place the window (non-finite, or beyond the map's
+ * index range): the window stays where the robot last was placeable, with
+ * robot_* from then, and does not follow the robot. */
+#define TRAVD_SHM_DEGRADED_WINDOW_HELD (1u << 4)
 #define TRAVD_SHM_DEGRADED_WRITER_STOPPED (1u << 31) /* daemon shut down; map frozen */
 
 typedef struct travd_shm_header {
@@ -165,7 +200,10 @@ typedef struct travd_shm_header {
   uint32_t count_traversable;
   uint32_t count_non_traversable;
   uint32_t writer_pid;
-  uint32_t reserved[5];
+  uint32_t reserved_172;
+  uint64_t heartbeat_ns;
+  uint32_t liveness_max_age_ms;
+  uint32_t reserved_188;
 } travd_shm_header;
 
 typedef struct travd_shm_cell {
@@ -213,7 +251,10 @@ TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, count_unknown) == 156, off_co
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, count_traversable) == 160, off_count_traversable);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, count_non_traversable) == 164, off_count_non_traversable);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, writer_pid) == 168, off_writer_pid);
-TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, reserved) == 172, off_reserved);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, reserved_172) == 172, off_reserved_172);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, heartbeat_ns) == 176, off_heartbeat_ns);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, liveness_max_age_ms) == 184, off_liveness_max_age_ms);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, reserved_188) == 188, off_reserved_188);
 TRAVD_SHM_STATIC_ASSERT(sizeof(travd_shm_header) == TRAVD_SHM_HEADER_SIZE, header_size);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_cell, state) == 0, off_cell_state);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_cell, p_non_traversable) == 1, off_cell_probability);
@@ -282,6 +323,36 @@ static inline const travd_shm_cell* travd_shm_cells(const void* copy) {
 static inline travd_shm_cell travd_shm_cell_at(const void* copy, uint32_t column, uint32_t row) {
   const travd_shm_header* header = (const travd_shm_header*)copy;
   return travd_shm_cells(copy)[(size_t)row * header->width_cells + column];
+}
+
+/* travd_shm_liveness() verdicts. */
+#define TRAVD_SHM_LIVE 0            /* heartbeat within the stated maximum age */
+#define TRAVD_SHM_NOT_LIVE_STOPPED 1 /* WRITER_STOPPED: the writer shut down */
+#define TRAVD_SHM_NOT_LIVE_STALE 2   /* heartbeat (or publish time) older than the maximum age */
+
+/* The maximum age of heartbeat_ns the writer of a copy states, in ns. */
+static inline uint64_t travd_shm_max_age_ns(const void* copy) {
+  const travd_shm_header* h = (const travd_shm_header*)copy;
+  const uint32_t ms = h->liveness_max_age_ms != 0u ? h->liveness_max_age_ms : TRAVD_SHM_LIVENESS_MAX_AGE_MS;
+  return (uint64_t)ms * 1000000u;
+}
+
+/* Age of the writer's last sign of life in a copy, ns, at now_ns
+ * (CLOCK_MONOTONIC); 0 when that sign is newer than now_ns. */
+static inline uint64_t travd_shm_heartbeat_age_ns(const void* copy, uint64_t now_ns) {
+  const travd_shm_header* h = (const travd_shm_header*)copy;
+  const uint64_t beat = h->heartbeat_ns != 0u ? h->heartbeat_ns : h->publish_time_ns;
+  return now_ns > beat ? now_ns - beat : 0u;
+}
+
+/* The liveness rule applied to a copy made by travd_shm_read at now_ns
+ * (CLOCK_MONOTONIC). The writer_pid hint is the caller's (kill(pid, 0)),
+ * since it needs <signal.h>; travd-shm-read shows how. */
+static inline int travd_shm_liveness(const void* copy, uint64_t now_ns) {
+  const travd_shm_header* h = (const travd_shm_header*)copy;
+  if ((h->degraded_bits & TRAVD_SHM_DEGRADED_WRITER_STOPPED) != 0u) return TRAVD_SHM_NOT_LIVE_STOPPED;
+  if (travd_shm_heartbeat_age_ns(copy, now_ns) > travd_shm_max_age_ns(copy)) return TRAVD_SHM_NOT_LIVE_STALE;
+  return TRAVD_SHM_LIVE;
 }
 
 #ifdef __cplusplus

@@ -105,16 +105,47 @@ void FuseStage::publish(PipelineState& pipeline, const FrameSlot* slot, std::int
   robot.position_m = last_camera_position_m_;
   robot.orientation = last_camera_orientation_;
   ++map_sequence_;
+  // A pose no window can be placed at (non-finite, or beyond the map's index
+  // range) must not silence the outputs: both keep the window where the
+  // robot last was placeable, flagged, and the episode is counted and logged
+  // once when it starts and once when it ends.
+  if (placeable(robot.position_m)) {
+    if (holding_window_) {
+      holding_window_ = false;
+      pipeline.log_of(Stage::kFuse)
+          .post("map window follows the camera again at (%.3f, %.3f) m after %llu maps held",
+                robot.position_m.x(), robot.position_m.y(), static_cast<unsigned long long>(held_maps_));
+    }
+    last_placeable_ = robot;
+  } else {
+    if (!holding_window_) {
+      holding_window_ = true;
+      held_maps_ = 0;
+      pipeline.log_of(Stage::kFuse)
+          .post("map %llu: camera position (%g, %g, %g) m cannot place the map window; held at (%.3f, %.3f) m "
+                "and flagged window_held",
+                static_cast<unsigned long long>(map_sequence_), robot.position_m.x(), robot.position_m.y(),
+                robot.position_m.z(), last_placeable_.position_m.x(), last_placeable_.position_m.y());
+    }
+    ++held_maps_;
+    pipeline.counters.publish_errors.add();
+    bits |= TRAVD_SHM_DEGRADED_WINDOW_HELD;
+    robot = last_placeable_;
+  }
   try {
     if (shm_) {
       shm_->publish(map_, robot.position_m.x(), robot.position_m.y(), robot, static_cast<std::uint64_t>(capture_ns),
                     bits);
     }
   } catch (const std::exception& e) {
-    // Only a non-finite or absurd camera position gets here; the previous map stays.
+    // Unreachable once placeable() said yes; kept so that a writer's refusal
+    // can never end the thread. Counted; logged once.
     pipeline.counters.publish_errors.add();
-    pipeline.log_of(Stage::kFuse)
-        .post("shm: map %llu not published: %s", static_cast<unsigned long long>(map_sequence_), e.what());
+    if (!shm_failure_logged_) {
+      shm_failure_logged_ = true;
+      pipeline.log_of(Stage::kFuse)
+          .post("shm: map %llu not published: %s", static_cast<unsigned long long>(map_sequence_), e.what());
+    }
   }
   if (udp_sender_) {
     udp_sender_->publish(map_, robot.position_m.head<2>(), static_cast<std::uint64_t>(capture_ns), bits,
@@ -130,11 +161,29 @@ void FuseStage::publish(PipelineState& pipeline, const FrameSlot* slot, std::int
   }
 }
 
+bool FuseStage::placeable(const Eigen::Vector3d& position_m) const noexcept {
+  // The largest window an output may have: a centre it places exactly, every
+  // smaller window places exactly too.
+  constexpr auto kMaxSide = static_cast<int>(TRAVD_SHM_MAX_SIDE_CELLS);
+  return position_m.allFinite() &&
+         place_window(map_.cell_m(), position_m.head<2>(), kMaxSide, kMaxSide).exact;
+}
+
 void FuseStage::run(PipelineState& pipeline) {
   std::int64_t last_publish_ns = 0;
+  std::int64_t last_beat_ns = 0;
   while (pipeline.keep_running(Stage::kFuse)) {
     const auto index = pipeline.take(Stage::kFuse);
     const std::int64_t now_ns = monotonic_now_ns();
+    // The shm liveness rule (travd_shm.h): heartbeat_ns advances at least
+    // every TRAVD_SHM_HEARTBEAT_PERIOD_MS while this thread runs, maps or
+    // not; take() returns at least every kIdleWait, so it keeps the period.
+    static_assert(kIdleWait.count() <= TRAVD_SHM_HEARTBEAT_PERIOD_MS * 1'000'000LL);
+    if (last_publish_ns > last_beat_ns) last_beat_ns = last_publish_ns;
+    if (shm_ && now_ns - last_beat_ns >= kIdleWait.count()) {
+      shm_->heartbeat();
+      last_beat_ns = now_ns;
+    }
     if (!index) {
       // No frame: keep the controllers' view honest. Once input is stale the
       // last map is republished with the reason, so a reader sees it at once

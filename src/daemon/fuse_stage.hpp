@@ -15,6 +15,12 @@
 //
 // Contract: run() is the thread's loop. While input is stale the last map is
 // republished every kIdleWait with the reason, so a reader sees it at once.
+// The shm heartbeat (travd_shm.h's liveness rule) advances at least every
+// kIdleWait whether maps are published or not. A camera position no window
+// can be placed at (non-finite, absurd) never silences the outputs: the
+// window is held where the camera last was placeable and flagged
+// TRAVD_SHM_DEGRADED_WINDOW_HELD, each such map counted in publish_errors,
+// the episode's start and end logged once each.
 // Steady state allocates nothing (the map may grow a tile when the robot
 // enters new ground); shm and UDP make one system call each per publish; a
 // publish that fails is counted and logged through the event ring.
@@ -83,6 +89,7 @@ class FuseStage {
  private:
   void publish(PipelineState& pipeline, const FrameSlot* slot, std::int64_t now_ns);
   void fill_summary(std::int64_t now_ns, std::int64_t capture_ns, std::uint32_t bits);
+  [[nodiscard]] bool placeable(const Eigen::Vector3d& position_m) const noexcept;
 
   TraversabilityMap map_;
   std::unique_ptr<ShmMapWriter> shm_;
@@ -98,6 +105,10 @@ class FuseStage {
   Eigen::Quaterniond last_camera_orientation_ = Eigen::Quaterniond::Identity();
   std::uint32_t last_frame_bits_ = 0;
   bool have_published_ = false;
+  RobotPose last_placeable_;        // the pose the window is held at while holding_window_
+  bool holding_window_ = false;
+  std::uint64_t held_maps_ = 0;     // in the current episode
+  bool shm_failure_logged_ = false;
   std::vector<std::uint8_t> snapshot_states_;  // the current snapshot window
   std::int32_t snapshot_min_ix_ = 0;
   std::int32_t snapshot_min_iy_ = 0;

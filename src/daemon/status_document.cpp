@@ -157,9 +157,29 @@ nlohmann::json pose_json(const pose::PoseSource& source) {
                   {"weak_axes", weak_axes_text(p.icp.weak_mask)}};
   }
   if (p.has_odometry) {
-    out["odometry"] = {{"datagrams", p.receiver.datagrams},       {"accepted", p.receiver.accepted},
-                       {"out_of_order", p.receiver.out_of_order}, {"duplicates", p.receiver.duplicates},
-                       {"crc_failures", p.receiver.crc_failures}, {"bad_length", p.receiver.bad_length}};
+    // Every verdict the receiver counts, so a flood or a broken sender shows here.
+    const pose::OdometryReceiverCounters& r = p.receiver;
+    out["odometry"] = {{"datagrams", r.datagrams},
+                       {"accepted", r.accepted},
+                       {"out_of_order", r.out_of_order},
+                       {"duplicates", r.duplicates},
+                       {"crc_failures", r.crc_failures},
+                       {"bad_length", r.bad_length},
+                       {"bad_magic", r.bad_magic},
+                       {"bad_version", r.bad_version},
+                       {"bad_header_size", r.bad_header_size},
+                       {"bad_flags", r.bad_flags},
+                       {"bad_value", r.bad_value},
+                       {"bad_timestamp", r.bad_timestamp},
+                       {"bad_quaternion", r.bad_quaternion},
+                       {"implausible_position", r.implausible_position},
+                       {"implausible_motion", r.implausible_motion},
+                       {"refusing", r.refusing},
+                       {"sequence_gaps", r.sequence_gaps},
+                       {"kernel_drops", r.kernel_drops},
+                       {"receive_errors", r.receive_errors},
+                       {"last_errno", r.last_errno},
+                       {"realtime_stamped", r.realtime_stamped}};
   }
   return out;
 }
@@ -205,6 +225,7 @@ std::vector<std::string> degraded_reasons(std::uint32_t bits) {
   if ((bits & TRAVD_SHM_DEGRADED_POSE_UNRELIABLE) != 0) reasons.emplace_back("pose_unreliable");
   if ((bits & TRAVD_SHM_DEGRADED_TRUNCATED_VIEW) != 0) reasons.emplace_back("truncated_view");
   if ((bits & TRAVD_SHM_DEGRADED_OVERRUN) != 0) reasons.emplace_back("overrun");
+  if ((bits & TRAVD_SHM_DEGRADED_WINDOW_HELD) != 0) reasons.emplace_back("window_held");
   if ((bits & TRAVD_SHM_DEGRADED_WRITER_STOPPED) != 0) reasons.emplace_back("writer_stopped");
   return reasons;
 }

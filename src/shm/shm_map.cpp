@@ -20,6 +20,8 @@ namespace {
 constexpr std::size_t kSequenceWord = offsetof(travd_shm_header, sequence) / 4;
 constexpr std::size_t kDegradedWord = offsetof(travd_shm_header, degraded_bits) / 4;
 constexpr std::size_t kHeaderWords = TRAVD_SHM_HEADER_SIZE / 4;
+constexpr std::size_t kHeartbeatWord = offsetof(travd_shm_header, heartbeat_ns) / 4;
+static_assert(offsetof(travd_shm_header, heartbeat_ns) % 8 == 0);
 
 [[noreturn]] void throw_errno(const std::string& name, const char* call, int error_number) {
   throw InputError(name, std::string(call) + ": " + std::strerror(error_number) + " (errno " +
@@ -61,6 +63,7 @@ travd_shm_header fixed_header(std::size_t size_bytes, int width_cells, int heigh
   header.width_cells = static_cast<std::uint32_t>(width_cells);
   header.height_cells = static_cast<std::uint32_t>(height_cells);
   header.writer_pid = static_cast<std::uint32_t>(getpid());
+  header.liveness_max_age_ms = TRAVD_SHM_LIVENESS_MAX_AGE_MS;
   return header;
 }
 
@@ -124,6 +127,7 @@ ShmMapWriter::ShmMapWriter(const ShmWriterConfig& config)
   travd_shm_header header = fixed_header(size_bytes_, width_cells_, height_cells_);
   header.robot_qw = 1.0;
   header.count_unobserved = header.width_cells * header.height_cells;
+  header.heartbeat_ns = monotonic_now_ns();  // alive, though no map yet
   begin_write();
   auto* words = static_cast<travd_shm_word*>(base_);
   const auto* header_words = reinterpret_cast<const travd_shm_word*>(&header);
@@ -169,6 +173,22 @@ void ShmMapWriter::end_write() {
   auto* words = static_cast<travd_shm_word*>(base_);
   ++sequence_;  // even: payload complete
   __atomic_store_n(&words[kSequenceWord], sequence_, __ATOMIC_RELEASE);
+}
+
+void ShmMapWriter::heartbeat() noexcept {
+  // Only the heartbeat words change: the map, its sequence and its bits stay.
+  const std::uint64_t now_ns = monotonic_now_ns();
+  std::uint32_t halves[2];
+  std::memcpy(halves, &now_ns, sizeof halves);
+  auto* words = static_cast<travd_shm_word*>(base_);
+  begin_write();
+  store_word(words, kHeartbeatWord, halves[0]);
+  store_word(words, kHeartbeatWord + 1, halves[1]);
+  end_write();
+}
+
+bool ShmMapWriter::can_place(double centre_x_m, double centre_y_m, double cell_m) const noexcept {
+  return place_window(cell_m, Eigen::Vector2d(centre_x_m, centre_y_m), width_cells_, height_cells_).exact;
 }
 
 void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, double centre_y_m,
@@ -222,6 +242,7 @@ void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, doub
   header.count_traversable = counts[TRAVD_SHM_STATE_TRAVERSABLE];
   header.count_non_traversable = counts[TRAVD_SHM_STATE_NON_TRAVERSABLE];
   header.publish_time_ns = monotonic_now_ns();
+  header.heartbeat_ns = header.publish_time_ns;
 
   auto* words = static_cast<travd_shm_word*>(base_);
   const auto* header_words = reinterpret_cast<const travd_shm_word*>(&header);

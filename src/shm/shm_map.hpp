@@ -26,6 +26,14 @@
 //    place exactly (non-finite, or a window that would leave the int32 cell
 //    index range) throws InputError (file() = segment name) and leaves the
 //    segment's previous map in place.
+//  - Liveness (the rule is travd_shm.h's): the constructor and every
+//    publish() set heartbeat_ns; heartbeat() advances it alone, for the
+//    owner to call at least every TRAVD_SHM_HEARTBEAT_PERIOD_MS while it
+//    publishes nothing (no allocation, no system call but clock_gettime).
+//    liveness_max_age_ms is TRAVD_SHM_LIVENESS_MAX_AGE_MS.
+//  - can_place() says, without throwing or allocating, whether publish()
+//    could place a window at that centre: the owner can keep an absurd pose
+//    off the throwing path (and flag it) instead of catching.
 //  - The destructor marks the map TRAVD_SHM_DEGRADED_WRITER_STOPPED (so a
 //    controller stops trusting it at once rather than after a timeout),
 //    unmaps, and unlinks the name when unlink_on_destroy is set and the name
@@ -83,6 +91,10 @@ class ShmMapWriter {
   // degraded_bits: TRAVD_SHM_DEGRADED_* bits of the pipeline (0 = healthy).
   void publish(const TraversabilityMap& map, double centre_x_m, double centre_y_m, const RobotPose& pose,
                std::uint64_t capture_time_ns, std::uint32_t degraded_bits);
+
+  // Advances heartbeat_ns only (the map stays as it is).
+  void heartbeat() noexcept;
+  [[nodiscard]] bool can_place(double centre_x_m, double centre_y_m, double cell_m) const noexcept;
 
   [[nodiscard]] const std::string& name() const { return name_; }
   [[nodiscard]] int width_cells() const { return width_cells_; }

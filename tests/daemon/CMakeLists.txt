@@ -28,14 +28,16 @@ target_compile_definitions(test_daemon_whole PRIVATE
 add_dependencies(test_daemon_whole travd travd-sim daemon_shm_probe)
 
 # Signals from outside: SIGHUP / SIGUSR1 / SIGUSR2, a SIGTERM while the config loads.
-travd_test(daemon_signals SOURCES test_daemon_signals.cpp
+# And writer death as the reference shm reader sees it (SIGSTOP, kill -9, restart).
+travd_test(daemon_signals SOURCES test_daemon_signals.cpp test_daemon_liveness.cpp
   DEPS travd_app travd_udp travd_acquire travd_kinect travd_config nlohmann_json::nlohmann_json rt LABELS daemon)
 target_compile_definitions(test_daemon_signals PRIVATE
   TRAVD_DTEST_TRAVD="$<TARGET_FILE:travd>"
   TRAVD_DTEST_SIM="$<TARGET_FILE:travd-sim>"
   TRAVD_DTEST_SHM_PROBE="$<TARGET_FILE:daemon_shm_probe>"
+  TRAVD_DTEST_SHM_READ="$<TARGET_FILE:travd-shm-read>"
   TRAVD_DTEST_FAKENECT_DIR="${TRAVD_DTEST_FAKENECT_DIR}")
-add_dependencies(test_daemon_signals travd travd-sim daemon_shm_probe)
+add_dependencies(test_daemon_signals travd travd-sim daemon_shm_probe travd-shm-read)
 
 # The pipeline in-process (lead's): allocations, drops, staleness, stop, progress.
 travd_test(daemon_pipeline SOURCES test_pipeline.cpp test_gravity_choice.cpp DEPS travd_daemon)

@@ -18,6 +18,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -102,6 +103,11 @@ class MemoryDepthSource final : public DepthSource {
     int frames_to_serve = -1;  // then kNothing forever; -1 = endless
     bool paced = true;         // 30 Hz; false: as fast as the pipeline takes frames
     bool upside_down_gravity = false;  // what a wrongly mapped accelerometer reports
+    // Frames [absurd_from, absurd_from + absurd_count) carry a ground truth
+    // 1e300 m away: a pose no map window can be placed at.
+    int absurd_from = -1;
+    int absurd_count = 0;
+    bool streaming_after_last = false;  // a camera that streams but delivers nothing more
   };
   explicit MemoryDepthSource(Options options) : options_(options) {
     const Scene scene;
@@ -143,11 +149,15 @@ class MemoryDepthSource final : public DepthSource {
     slot.arrival_time_ns = slot.capture_time_ns;
     slot.gravity_cam = gravity_cam_;
     slot.ground_truth = poses_[i];
+    const int n = served_.load();
+    if (options_.absurd_from >= 0 && n >= options_.absurd_from && n < options_.absurd_from + options_.absurd_count) {
+      slot.ground_truth->translation().x() = 1e300;
+    }
     served_.fetch_add(1);
     return NextResult::kFrame;
   }
   [[nodiscard]] bool streaming() const noexcept override {
-    return options_.frames_to_serve < 0 || served_.load() < options_.frames_to_serve;
+    return options_.frames_to_serve < 0 || options_.streaming_after_last || served_.load() < options_.frames_to_serve;
   }
   [[nodiscard]] nlohmann::json status() const override { return {{"kind", "memory"}, {"served", served_.load()}}; }
   [[nodiscard]] const char* name() const noexcept override { return "memory"; }
@@ -432,4 +442,118 @@ TEST_CASE("pipeline: gravity the mount cannot have is not used, and the map says
     CHECK(status["gravity"]["in_use"]["verdict"] == "plausible");
     CHECK(status["gravity"]["in_use"]["pitch_down_deg"].get<double>() == Approx(20.0).margin(0.01));
   }
+}
+
+// Everything the daemon writes to stderr (its log) while in scope, for the
+// tests that count log lines.
+class CaptureStderr {
+ public:
+  CaptureStderr() {
+    char pattern[] = "/tmp/travd_pipeline_stderr_XXXXXX";
+    const int fd = mkstemp(pattern);
+    REQUIRE(fd >= 0);
+    path_ = pattern;
+    std::fflush(stderr);
+    saved_ = dup(2);
+    dup2(fd, 2);
+    close(fd);
+  }
+  ~CaptureStderr() { restore(); std::remove(path_.c_str()); }
+  CaptureStderr(const CaptureStderr&) = delete;
+  CaptureStderr& operator=(const CaptureStderr&) = delete;
+  std::string text() {
+    restore();
+    std::FILE* in = std::fopen(path_.c_str(), "r");
+    std::string out;
+    if (in == nullptr) return out;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, in)) > 0;) out.append(buffer, n);
+    std::fclose(in);
+    std::fputs(out.c_str(), stderr);  // still shown with the test's output
+    return out;
+  }
+
+ private:
+  void restore() {
+    if (saved_ < 0) return;
+    std::fflush(stderr);
+    dup2(saved_, 2);
+    close(saved_);
+    saved_ = -1;
+  }
+  std::string path_;
+  int saved_ = -1;
+};
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST_CASE("pipeline: a pose no window can be placed at holds the window, flagged, counted, logged once",
+          "[daemon][pipeline]") {
+  const std::string shm = unique_shm_name("held");
+  TravdConfig config = test_config(shm);
+  MemoryDepthSource::Options options;
+  options.absurd_from = 20;
+  options.absurd_count = 15;
+  CaptureStderr log;
+  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+  daemon.start();
+  ShmReader reader(shm);
+  travd_shm_header held{};
+  REQUIRE(run_until(daemon, [&] {
+    held = reader.header();
+    return (held.degraded_bits & TRAVD_SHM_DEGRADED_WINDOW_HELD) != 0;
+  }, 120s));
+  // The window stays where the camera last was placeable (x < 0.1 m), not at 1e300.
+  CHECK(std::isfinite(held.robot_x_m));
+  CHECK(std::abs(held.robot_x_m) < 1.0);
+  CHECK(std::abs(held.origin_x_m) < 10.0);
+  const nlohmann::json during = daemon.status();
+  CHECK(during["degraded"]["reasons"].dump().find("window_held") != std::string::npos);
+  // Maps keep coming while held, and the flag goes once the pose is placeable again.
+  travd_shm_header after{};
+  REQUIRE(run_until(daemon, [&] {
+    after = reader.header();
+    return after.map_sequence > held.map_sequence && (after.degraded_bits & TRAVD_SHM_DEGRADED_WINDOW_HELD) == 0 &&
+           (frames_processed(daemon) > 40);
+  }, 120s));
+  const nlohmann::json status = daemon.status();
+  daemon.stop();
+  const std::uint64_t errors = status["frames"]["publish_errors"].get<std::uint64_t>();
+  CHECK(errors >= 1);
+  CHECK(errors <= 15);  // one per held map: the absurd frames that got through
+  const std::string text = log.text();
+  CHECK(occurrences(text, "cannot place the map window") == 1);
+  CHECK(occurrences(text, "map window follows the camera again") == 1);
+}
+
+TEST_CASE("pipeline: the shm heartbeat advances while no map is published", "[daemon][pipeline]") {
+  const std::string shm = unique_shm_name("heartbeat");
+  TravdConfig config = test_config(shm);
+  config.daemon.input_stale_s = 60.0;  // no stale republishing during the test
+  MemoryDepthSource::Options options;
+  options.frames_to_serve = 10;
+  options.streaming_after_last = true;
+  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+  daemon.start();
+  REQUIRE(run_until(daemon, [&] {
+    const nlohmann::json f = daemon.status()["frames"];
+    return f["acquired"] == 10 && f["in_flight"] <= 1;
+  }, 120s));
+  ShmReader reader(shm);
+  const travd_shm_header last_map = reader.header();
+  REQUIRE(last_map.map_sequence > 0);
+  // Two beats past the last publish, with no new map.
+  travd_shm_header beat{};
+  REQUIRE(run_until(daemon, [&] {
+    beat = reader.header();
+    return beat.heartbeat_ns > last_map.publish_time_ns + 2 * TRAVD_SHM_HEARTBEAT_PERIOD_MS * 1000000ULL;
+  }, 30s));
+  CHECK(beat.map_sequence == last_map.map_sequence);
+  CHECK(beat.publish_time_ns == last_map.publish_time_ns);
+  CHECK(beat.liveness_max_age_ms == TRAVD_SHM_LIVENESS_MAX_AGE_MS);
+  daemon.stop();
 }

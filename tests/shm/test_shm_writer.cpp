@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <time.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -286,4 +287,77 @@ TEST_CASE("a segment another user owns cannot be taken over", "[shm]") {
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 0);  // 1: no error; 2: error without name/errno; 3: setuid failed
   CHECK(segment_exists(name));      // the owner's segment survived
+}
+
+namespace {
+
+std::uint64_t now_monotonic_ns() {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);
+  return static_cast<std::uint64_t>(now.tv_sec) * 1000000000ULL + static_cast<std::uint64_t>(now.tv_nsec);
+}
+
+}  // namespace
+
+TEST_CASE("the heartbeat advances without a map, and the liveness rule follows it", "[shm]") {
+  TraversabilityMap map(travd::FuseConfig{}, 0.05);
+  const std::string name = unique_shm_name("heartbeat");
+  auto writer = std::make_unique<ShmMapWriter>(name, 4, 4);
+  ShmReader reader(name);
+  REQUIRE(reader.read());
+  // Alive before the first map, with the stated maximum age.
+  CHECK(reader.header().heartbeat_ns > 0);
+  CHECK(reader.header().liveness_max_age_ms == TRAVD_SHM_LIVENESS_MAX_AGE_MS);
+  const void* copy = &reader.header();
+  CHECK(travd_shm_max_age_ns(copy) == TRAVD_SHM_LIVENESS_MAX_AGE_MS * 1000000ULL);
+
+  writer->publish(map, 0.0, 0.0, RobotPose{}, 1, 0);
+  REQUIRE(reader.read());
+  const travd_shm_header published = reader.header();
+  CHECK(published.heartbeat_ns == published.publish_time_ns);
+  CHECK(travd_shm_liveness(copy, published.heartbeat_ns) == TRAVD_SHM_LIVE);
+
+  // heartbeat() moves heartbeat_ns alone: the map, its sequence and bits stay.
+  while (now_monotonic_ns() <= published.heartbeat_ns) {
+  }
+  writer->heartbeat();
+  REQUIRE(reader.read());
+  const travd_shm_header beat = reader.header();
+  CHECK(beat.heartbeat_ns > published.heartbeat_ns);
+  CHECK(beat.map_sequence == published.map_sequence);
+  CHECK(beat.publish_time_ns == published.publish_time_ns);
+  CHECK(beat.degraded_bits == published.degraded_bits);
+  CHECK(beat.sequence % 2 == 0);
+
+  // The rule at the edge of the stated age, on the copy's own numbers.
+  const std::uint64_t max_age_ns = travd_shm_max_age_ns(copy);
+  CHECK(travd_shm_liveness(copy, beat.heartbeat_ns + max_age_ns) == TRAVD_SHM_LIVE);
+  CHECK(travd_shm_liveness(copy, beat.heartbeat_ns + max_age_ns + 1) == TRAVD_SHM_NOT_LIVE_STALE);
+  CHECK(travd_shm_heartbeat_age_ns(copy, beat.heartbeat_ns - 5) == 0);  // a clock read just before
+
+  // A clean stop says so at once, whatever the age.
+  writer.reset();
+  REQUIRE(reader.read());
+  CHECK(travd_shm_liveness(copy, reader.header().heartbeat_ns) == TRAVD_SHM_NOT_LIVE_STOPPED);
+}
+
+TEST_CASE("a writer that reports no heartbeat is judged by its publish time and the default age", "[shm]") {
+  // An older writer of the same layout left heartbeat_ns and liveness_max_age_ms zero.
+  travd_shm_header h{};
+  h.publish_time_ns = 5'000'000'000ULL;
+  CHECK(travd_shm_max_age_ns(&h) == TRAVD_SHM_LIVENESS_MAX_AGE_MS * 1000000ULL);
+  CHECK(travd_shm_liveness(&h, h.publish_time_ns + TRAVD_SHM_LIVENESS_MAX_AGE_MS * 1000000ULL) == TRAVD_SHM_LIVE);
+  CHECK(travd_shm_liveness(&h, h.publish_time_ns + TRAVD_SHM_LIVENESS_MAX_AGE_MS * 1000000ULL + 1) ==
+        TRAVD_SHM_NOT_LIVE_STALE);
+  h.liveness_max_age_ms = 50;
+  CHECK(travd_shm_liveness(&h, h.publish_time_ns + 50'000'001ULL) == TRAVD_SHM_NOT_LIVE_STALE);
+}
+
+TEST_CASE("can_place says beforehand which centres publish() would refuse", "[shm]") {
+  const std::string name = unique_shm_name("canplace");
+  ShmMapWriter writer(name, 4, 4);
+  CHECK(writer.can_place(1.0, -2.0, 0.05));
+  CHECK_FALSE(writer.can_place(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.05));
+  CHECK_FALSE(writer.can_place(0.0, 1e300, 0.05));
+  CHECK_FALSE(writer.can_place(0.05 * 2147483647.0, 0.0, 0.05));
 }

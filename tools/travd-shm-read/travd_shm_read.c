@@ -10,9 +10,18 @@
  * --ascii, a coarse rendering (top line = highest y; '#' non-traversable,
  * '?' unknown, '.' traversable, ' ' unobserved, 'R' robot; each character
  * shows the most cautious state of the cells it covers). --watch prints one
- * line per interval until interrupted and reopens the name when the daemon
- * stops or restarts. Exit status: 0 ok, 1 segment missing/unreadable or no
- * consistent copy, 2 usage.
+ * line per interval until interrupted.
+ *
+ * Liveness (the rule of travd_shm.h, which a controller should copy): every
+ * line says "live", "STALE" (heartbeat older than the writer's stated maximum
+ * age: the daemon died, hangs or is stopped), "STOPPED" (WRITER_STOPPED) or
+ * "GONE" (kill(writer_pid, 0) says no such process: a hint that is quicker
+ * than the age). --watch also checks, every interval, whether the name now
+ * refers to another segment (st_dev/st_ino of a fresh shm_open) and then
+ * reattaches to it and says so ("reattached: ..."): a restarted daemon's map
+ * is followed without restarting the reader. Exit status: 0 ok (--once: the
+ * map is live), 1 segment missing/unreadable, no consistent copy, or (--once)
+ * a map that is not live, 2 usage.
  */
 #define _POSIX_C_SOURCE 200809L
 
@@ -33,6 +42,8 @@ typedef struct segment {
   const void* base;
   size_t size;
   void* copy;
+  dev_t device; /* identity of the segment mapped, to notice a new one under the name */
+  ino_t inode;
 } segment;
 
 static volatile sig_atomic_t g_stop = 0;
@@ -48,11 +59,14 @@ static void sleep_ms(long ms) {
   nanosleep(&pause, NULL);
 }
 
-static double age_ms(uint64_t time_ns) {
+static uint64_t monotonic_now_ns(void) {
   struct timespec now;
-  uint64_t now_ns;
   clock_gettime(CLOCK_MONOTONIC, &now);
-  now_ns = (uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec;
+  return (uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec;
+}
+
+static double age_ms(uint64_t time_ns) {
+  const uint64_t now_ns = monotonic_now_ns();
   return now_ns >= time_ns ? (double)(now_ns - time_ns) / 1e6 : -(double)(time_ns - now_ns) / 1e6;
 }
 
@@ -83,6 +97,8 @@ static int open_segment(const char* name, segment* out, int quiet) {
   }
   out->base = base;
   out->size = (size_t)info.st_size;
+  out->device = info.st_dev;
+  out->inode = info.st_ino;
   out->copy = malloc(out->size); /* malloc is suitably aligned for the header */
   if (out->copy == NULL) {
     munmap(base, out->size);
@@ -97,6 +113,40 @@ static void close_segment(segment* seg) {
   free(seg->copy);
   seg->base = NULL;
   seg->copy = NULL;
+}
+
+/* 1 when name now refers to a segment other than the one mapped (a
+ * restarted daemon unlinked ours and created its own), else 0. */
+static int replaced(const char* name, const segment* seg) {
+  struct stat info;
+  int fd = shm_open(name, O_RDONLY, 0), other = 0;
+  if (fd < 0) return 0; /* unlinked (a clean stop) and nothing new yet: keep ours */
+  if (fstat(fd, &info) == 0) other = info.st_dev != seg->device || info.st_ino != seg->inode;
+  close(fd);
+  return other;
+}
+
+/* The liveness rule of travd_shm.h plus the writer_pid hint; fills why. */
+static int liveness(const void* copy, char* why, size_t why_size) {
+  const travd_shm_header* h = (const travd_shm_header*)copy;
+  const uint64_t now_ns = monotonic_now_ns();
+  const int verdict = travd_shm_liveness(copy, now_ns);
+  const double beat_ms = (double)travd_shm_heartbeat_age_ns(copy, now_ns) / 1e6;
+  const double max_ms = (double)travd_shm_max_age_ns(copy) / 1e6;
+  if (verdict == TRAVD_SHM_NOT_LIVE_STOPPED) {
+    snprintf(why, why_size, "STOPPED (writer %u shut down)", h->writer_pid);
+    return verdict;
+  }
+  if (h->writer_pid != 0u && kill((pid_t)h->writer_pid, 0) != 0 && errno == ESRCH) {
+    snprintf(why, why_size, "GONE (writer %u does not exist; heartbeat %.0f ms old)", h->writer_pid, beat_ms);
+    return TRAVD_SHM_NOT_LIVE_STALE;
+  }
+  if (verdict == TRAVD_SHM_NOT_LIVE_STALE) {
+    snprintf(why, why_size, "STALE (heartbeat %.0f ms old > %.0f ms)", beat_ms, max_ms);
+  } else {
+    snprintf(why, why_size, "live (heartbeat %.0f ms old)", beat_ms);
+  }
+  return verdict;
 }
 
 /* A publish takes well under a millisecond; 200 tries 50 us apart is ample. */
@@ -136,6 +186,8 @@ static void print_header(const void* copy) {
   printf("capture_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->capture_time_ns, age_ms(h->capture_time_ns));
   printf("publish_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->publish_time_ns, age_ms(h->publish_time_ns));
   printf("writer_pid       %u\n", h->writer_pid);
+  printf("heartbeat_ns     %llu (age %.1f ms, max %u ms)\n", (unsigned long long)h->heartbeat_ns,
+         age_ms(h->heartbeat_ns), h->liveness_max_age_ms);
   printf("cells            unobserved %u, unknown %u, traversable %u, non-traversable %u%s\n", counts[0], counts[1],
          counts[2], counts[3],
          (counts[0] == h->count_unobserved && counts[1] == h->count_unknown && counts[2] == h->count_traversable &&
@@ -221,7 +273,10 @@ int main(int argc, char** argv) {
               name, TRAVD_SHM_LAYOUT_VERSION);
       status = 1;
     } else {
+      char why[160];
       print_header(seg.copy);
+      if (liveness(seg.copy, why, sizeof why) != TRAVD_SHM_LIVE) status = 1;
+      printf("liveness         %s\n", why);
       if (ascii) print_ascii(seg.copy);
     }
     close_segment(&seg);
@@ -231,6 +286,14 @@ int main(int argc, char** argv) {
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
   while (!g_stop) {
+    /* A restarted daemon is a new segment under the same name: follow it. A
+     * stopped or dead one's segment stays mapped (and flagged) until then. */
+    if (seg.base != NULL && replaced(name, &seg)) {
+      close_segment(&seg);
+      if (open_segment(name, &seg, 1) == 0) {
+        printf("%s: reattached: new segment (inode %llu)\n", name, (unsigned long long)seg.inode);
+      }
+    }
     if (seg.base == NULL && open_segment(name, &seg, 1) != 0) {
       printf("%s: waiting for the segment\n", name);
     } else if (snapshot(&seg) != 0) {
@@ -238,16 +301,15 @@ int main(int argc, char** argv) {
     } else {
       const travd_shm_header* h = (const travd_shm_header*)seg.copy;
       uint32_t counts[4];
+      char why[160];
       count_states(seg.copy, counts);
+      (void)liveness(seg.copy, why, sizeof why);
       printf("seq %llu  age %.1f ms  degraded 0x%08x  robot (%.2f, %.2f)  free %u  blocked %u  unknown %u  "
-             "unobserved %u\n",
+             "unobserved %u  writer %u  %s\n",
              (unsigned long long)h->map_sequence, age_ms(h->capture_time_ns), h->degraded_bits, h->robot_x_m,
              h->robot_y_m, counts[TRAVD_SHM_STATE_TRAVERSABLE], counts[TRAVD_SHM_STATE_NON_TRAVERSABLE],
-             counts[TRAVD_SHM_STATE_UNKNOWN], counts[TRAVD_SHM_STATE_UNOBSERVED]);
+             counts[TRAVD_SHM_STATE_UNKNOWN], counts[TRAVD_SHM_STATE_UNOBSERVED], h->writer_pid, why);
       if (ascii) print_ascii(seg.copy);
-      /* A stopped daemon's segment never changes again; a restarted one is a
-       * new segment under the same name. */
-      if (h->degraded_bits & TRAVD_SHM_DEGRADED_WRITER_STOPPED) close_segment(&seg);
     }
     fflush(stdout);
     sleep_ms(interval_ms);
