@@ -28,8 +28,9 @@ target_compile_definitions(test_daemon_whole PRIVATE
 add_dependencies(test_daemon_whole travd travd-sim daemon_shm_probe)
 
 # Signals from outside: SIGHUP / SIGUSR1 / SIGUSR2, a SIGTERM while the config loads.
-# And writer death as the reference shm reader sees it (SIGSTOP, kill -9, restart).
-travd_test(daemon_signals SOURCES test_daemon_signals.cpp test_daemon_liveness.cpp
+# And writer death as the reference shm reader sees it (SIGSTOP, kill -9, restart),
+# and the odometry plausibility gate seen through status and shm.
+travd_test(daemon_signals SOURCES test_daemon_signals.cpp test_daemon_liveness.cpp test_daemon_odometry.cpp
   DEPS travd_app travd_udp travd_acquire travd_kinect travd_config nlohmann_json::nlohmann_json rt LABELS daemon)
 target_compile_definitions(test_daemon_signals PRIVATE
   TRAVD_DTEST_TRAVD="$<TARGET_FILE:travd>"

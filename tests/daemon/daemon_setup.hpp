@@ -72,6 +72,7 @@ struct DaemonTestConfig {
   std::string status_socket;
   std::string accel_axes_in_camera;  // empty: the default (a real Kinect's axes)
   double camera_z_m = 0.0;
+  std::uint16_t pose_udp_port = 0;  // [pose] udp_port; 0: the default
   double initial_backoff_s = 0.5;
   std::string extra;  // appended verbatim (more tables)
 
@@ -91,6 +92,7 @@ struct DaemonTestConfig {
     t += "\n[pose]\n";
     t += "source = \"" + pose_source + "\"\n";
     t += "camera_z_m = " + std::to_string(camera_z_m) + "\n";
+    if (pose_udp_port != 0) t += "udp_port = " + std::to_string(pose_udp_port) + "\n";
     t += "\n[shm]\n";
     t += "name = \"" + shm_name + "\"\n";
     t += "width_cells = " + std::to_string(window_cells) + "\n";
