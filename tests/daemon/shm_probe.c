@@ -12,7 +12,7 @@
  * should have made impossible:
  *   - the header's per-state counts must equal the states of the cells;
  *   - an accepted copy with the same map_sequence as the previous one must
- *     have identical content (header fields and cells);
+ *     have identical content (header fields but heartbeat_ns, and cells);
  *   - map_sequence and publish_time_ns never go backwards;
  *   - unobserved cells carry the prior and "no height", states are 0..3.
  * The first MAX_DUMPS distinct map_sequence values are written as raw copies
@@ -57,12 +57,15 @@ static void sleep_us(long us) {
 }
 
 /* FNV-1a over the content of a copy, leaving out the seqlock word and the
- * degraded bits (the writer may set WRITER_STOPPED on an unchanged map). */
+ * degraded bits (the writer may set WRITER_STOPPED on an unchanged map) and
+ * heartbeat_ns (it advances on an unchanged map: the liveness rule). */
 static uint64_t content_hash(const unsigned char* copy, size_t total) {
+  const size_t beat = offsetof(travd_shm_header, heartbeat_ns);
   uint64_t hash = 1469598103934665603ull;
   size_t i;
   for (i = 0; i < total; ++i) {
     if (i >= 24 && i < 32) continue;
+    if (i >= beat && i < beat + sizeof(uint64_t)) continue;
     hash ^= copy[i];
     hash *= 1099511628211ull;
   }
