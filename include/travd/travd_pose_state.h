@@ -55,6 +55,7 @@
 #define TRAVD_POSE_REASON_ICP_DEGENERATE 8u     /* depth odometry: some directions unobserved (weak axes) */
 #define TRAVD_POSE_REASON_ICP_LOST 9u           /* depth odometry lost track; restarts at the prediction */
 #define TRAVD_POSE_REASON_ICP_NO_START 10u      /* depth odometry has no start pose yet */
+#define TRAVD_POSE_REASON_ODOMETRY_IMPLAUSIBLE 11u /* base odometry refused: position, speed or turn rate absurd */
 
 /* Weak axes (ICP sources): the twist axes of the CAMERA OPTICAL frame (x right,
  * y down, z forward) the depth could not observe, taken from the prior or
@@ -102,6 +103,7 @@ static inline const char* travd_pose_reason_name(uint32_t reason) {
     case TRAVD_POSE_REASON_ICP_DEGENERATE: return "icp_degenerate";
     case TRAVD_POSE_REASON_ICP_LOST: return "icp_lost";
     case TRAVD_POSE_REASON_ICP_NO_START: return "icp_no_start";
+    case TRAVD_POSE_REASON_ODOMETRY_IMPLAUSIBLE: return "odometry_implausible";
     default: return "unknown";
   }
 }

@@ -26,7 +26,8 @@ static_assert(u(PoseReason::kNone) == TRAVD_POSE_REASON_NONE &&
               u(PoseReason::kOdometryContended) == TRAVD_POSE_REASON_ODOMETRY_CONTENDED &&
               u(PoseReason::kIcpDegenerate) == TRAVD_POSE_REASON_ICP_DEGENERATE &&
               u(PoseReason::kIcpLost) == TRAVD_POSE_REASON_ICP_LOST &&
-              u(PoseReason::kIcpNoStart) == TRAVD_POSE_REASON_ICP_NO_START && kPoseReasonCount == 11,
+              u(PoseReason::kIcpNoStart) == TRAVD_POSE_REASON_ICP_NO_START &&
+              u(PoseReason::kOdometryImplausible) == TRAVD_POSE_REASON_ODOMETRY_IMPLAUSIBLE && kPoseReasonCount == 12,
               "a new PoseReason needs its number in include/travd/travd_pose_state.h");
 static_assert(kWeakRx == TRAVD_POSE_WEAK_RX && kWeakRy == TRAVD_POSE_WEAK_RY && kWeakRz == TRAVD_POSE_WEAK_RZ &&
               kWeakTx == TRAVD_POSE_WEAK_TX && kWeakTy == TRAVD_POSE_WEAK_TY && kWeakTz == TRAVD_POSE_WEAK_TZ);
