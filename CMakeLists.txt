@@ -16,6 +16,13 @@ option(TRAVD_BUILD_BENCH "Build the benchmarks" ON)
 
 include(cmake/TravdTarget.cmake)
 
+# libFuzzer targets (tests/fuzz, README "Fuzzing"): clang, with the sanitizers
+# of TRAVD_SANITIZE.
+option(TRAVD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(TRAVD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "TRAVD_FUZZ needs clang (CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
@@ -38,6 +45,10 @@ add_subdirectory(src)
 add_subdirectory(tools)
 if(TRAVD_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(TRAVD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 if(TRAVD_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package travd needs to build, test and run.
+# clang-14 + libfuzzer-14-dev build the libFuzzer targets (tests/fuzz; the
+# rest of the project builds with GCC).
 # Idempotent: does nothing (and needs no network) when all are present.
 set -euo pipefail
 
@@ -10,6 +12,7 @@ packages=(
   libfreenect-dev libsocketcan-dev libsystemd-dev
   qemu-system-x86 busybox-static can-utils cpio
   python3
+  clang-14 libfuzzer-14-dev
 )
 
 missing=()

@@ -37,17 +37,18 @@ std::string describe_open_failure(const std::string& interface_name, const std::
   return "CAN interface '" + interface_name + "': " + step;
 }
 
-CanFrame to_frame(const can_frame& raw) {
+}  // namespace
+
+CanFrame to_can_frame(std::uint32_t can_id_with_flags, std::uint8_t length_bytes,
+                      const std::array<std::uint8_t, 8>& data) noexcept {
   CanFrame frame;
-  frame.extended_id = (raw.can_id & CAN_EFF_FLAG) != 0;
-  frame.remote_request = (raw.can_id & CAN_RTR_FLAG) != 0;
-  frame.id = raw.can_id & (frame.extended_id ? CAN_EFF_MASK : CAN_SFF_MASK);
-  frame.length_bytes = raw.len;
-  std::copy_n(raw.data, std::min<std::size_t>(raw.len, frame.data.size()), frame.data.begin());
+  frame.extended_id = (can_id_with_flags & CAN_EFF_FLAG) != 0;
+  frame.remote_request = (can_id_with_flags & CAN_RTR_FLAG) != 0;
+  frame.id = can_id_with_flags & (frame.extended_id ? CAN_EFF_MASK : CAN_SFF_MASK);
+  frame.length_bytes = length_bytes;
+  std::copy_n(data.begin(), std::min<std::size_t>(length_bytes, frame.data.size()), frame.data.begin());
   return frame;
 }
-
-}  // namespace
 
 // std::system_error appends ": <strerror text>" to what().
 CanOpenError::CanOpenError(std::string interface_name, const std::string& step, int error_number)
@@ -236,14 +237,14 @@ CanImuReader::ReadOutcome CanImuReader::read_one() {
     return ReadOutcome::kFrame;
   }
   if (!timed_by_kernel) ++socket_counters_.frames_timed_at_read;
+  std::array<std::uint8_t, 8> data{};
+  std::copy_n(raw.data, data.size(), data.begin());
   if ((raw.can_id & CAN_ERR_FLAG) != 0) {
-    std::array<std::uint8_t, 8> data{};
-    std::copy_n(raw.data, data.size(), data.begin());
     count_can_error_frame(raw.can_id, data, error_counters_);
     return ReadOutcome::kFrame;
   }
   ++socket_counters_.frames_received;
-  const XsensMessage decoded = decoder_.decode(to_frame(raw));
+  const XsensMessage decoded = decoder_.decode(to_can_frame(raw.can_id, raw.len, data));
   estimator_.update(decoded, receive_time_s);
   if (std::holds_alternative<XsensQuaternion>(decoded) || std::holds_alternative<XsensAcceleration>(decoded)) {
     last_gravity_message_s_.store(receive_time_s, std::memory_order_relaxed);

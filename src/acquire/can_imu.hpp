@@ -96,6 +96,13 @@ struct CanErrorFrameCounters {
 void count_can_error_frame(std::uint32_t can_id_with_flags, const std::array<std::uint8_t, 8>& data,
                            CanErrorFrameCounters& counters) noexcept;
 
+// The frame the decoder sees for one SocketCAN data frame (struct can_frame:
+// can_id with its EFF/RTR flags, len, data). Pure; split out, like
+// count_can_error_frame, so what comes off the socket can be tested and
+// fuzzed without a CAN kernel.
+CanFrame to_can_frame(std::uint32_t can_id_with_flags, std::uint8_t length_bytes,
+                      const std::array<std::uint8_t, 8>& data) noexcept;
+
 struct CanSocketCounters {
   std::uint64_t frames_received = 0;        // data frames handed to the decoder
   std::uint64_t short_reads = 0;            // reads that were not one whole CAN frame

@@ -283,8 +283,12 @@ TravdConfig parse(std::string_view text, const std::string& source_name, bool fo
                        "key '" + std::string(table_name) + "': expected a table, got " + type_name(*table_node));
     }
     for (const auto& [key, node] : in_file_order(*table)) {
+      // Plain copies for the lambda: clang 14 (the fuzz build) cannot capture
+      // structured bindings, which C++20 allows.
+      const auto this_table = table_name;
+      const auto this_key = key;
       const auto field = std::find_if(rows.begin(), rows.end(), [&](const Field& f) {
-        return f.table == table_name && f.key == key;
+        return f.table == this_table && f.key == this_key;
       });
       if (field == rows.end()) {
         throw InputError(source_name, line_of(*node),

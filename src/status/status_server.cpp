@@ -270,53 +270,80 @@ bool StatusServer::queue_watch_update(Client& client, const std::string& line) {
   return true;
 }
 
-void StatusServer::handle_line(Client& client, std::string_view line) {
+StatusRequest parse_status_request(std::string_view line, int min_watch_period_ms) {
+  StatusRequest out;
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  if (line.find_first_not_of(" \t") == std::string_view::npos) return;  // blank keep-alive lines
-  counters_.requests.fetch_add(1, std::memory_order_relaxed);
+  if (line.find_first_not_of(" \t") == std::string_view::npos) return out;  // blank keep-alive lines
+  out.kind = StatusRequest::Kind::kInvalid;
   const nlohmann::json request = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-  if (request.is_discarded()) return queue_reply(client, error_line("invalid JSON"));
+  if (request.is_discarded()) {
+    out.error = "invalid JSON";
+    return out;
+  }
   if (!request.is_object() || !request.contains("cmd") || !request["cmd"].is_string()) {
-    return queue_reply(client, error_line("request must be an object with a string \"cmd\""));
+    out.error = "request must be an object with a string \"cmd\"";
+    return out;
   }
   const std::string cmd = request["cmd"].get<std::string>();
-  if (cmd == "status") return queue_reply(client, status_line());
-  if (cmd == "config") return queue_reply(client, nlohmann::json{{"config", config_text_}}.dump() + "\n");
-  if (cmd == "watch") {
-    int period_ms = kDefaultWatchPeriodMs;
+  if (cmd == "status") {
+    out.kind = StatusRequest::Kind::kStatus;
+  } else if (cmd == "config") {
+    out.kind = StatusRequest::Kind::kConfig;
+  } else if (cmd == "watch") {
+    out.watch_period_ms = kDefaultWatchPeriodMs;
     if (request.contains("period_ms")) {
-      if (!request["period_ms"].is_number()) return queue_reply(client, error_line("period_ms must be a number"));
+      if (!request["period_ms"].is_number()) {
+        out.error = "period_ms must be a number";
+        return out;
+      }
       const double requested = request["period_ms"].get<double>();
-      period_ms = static_cast<int>(std::clamp(requested, static_cast<double>(config_.min_watch_period_ms),
-                                              static_cast<double>(kMaxWatchPeriodMs)));
+      out.watch_period_ms = static_cast<int>(std::clamp(requested, static_cast<double>(min_watch_period_ms),
+                                                        static_cast<double>(kMaxWatchPeriodMs)));
     }
-    client.watch_period_ms = period_ms;
-    client.next_watch = Clock::now() + std::chrono::milliseconds(period_ms);
+    out.kind = StatusRequest::Kind::kWatch;
+  } else if (cmd == "snapshot") {
+    out.kind = StatusRequest::Kind::kSnapshot;
+  } else {
+    // Echo a bounded prefix: the reply must not cost what the request did.
+    const std::string_view shown = utf8_prefix(cmd, kMaxEchoedCmdBytes);
+    const std::string shown_note =
+        shown.size() < cmd.size() ? "...\" (" + std::to_string(cmd.size()) + " bytes)" : std::string("\"");
+    out.error = "unknown cmd \"" + std::string(shown) + shown_note;
+  }
+  return out;
+}
+
+void StatusServer::handle_line(Client& client, std::string_view line) {
+  const StatusRequest request = parse_status_request(line, config_.min_watch_period_ms);
+  if (request.kind == StatusRequest::Kind::kBlank) return;
+  counters_.requests.fetch_add(1, std::memory_order_relaxed);
+  if (request.kind == StatusRequest::Kind::kInvalid) return queue_reply(client, error_line(request.error));
+  if (request.kind == StatusRequest::Kind::kStatus) return queue_reply(client, status_line());
+  if (request.kind == StatusRequest::Kind::kConfig) {
+    return queue_reply(client, nlohmann::json{{"config", config_text_}}.dump() + "\n");
+  }
+  if (request.kind == StatusRequest::Kind::kWatch) {
+    client.watch_period_ms = request.watch_period_ms;
+    client.next_watch = Clock::now() + std::chrono::milliseconds(request.watch_period_ms);
     return queue_reply(client, status_line());
   }
-  if (cmd == "snapshot") {
-    if (!snapshot_provider_) return queue_reply(client, error_line("no map snapshot available"));
-    std::optional<CellStateSnapshot> snapshot;
-    try {
-      snapshot = snapshot_provider_();
-    } catch (const std::exception& e) {
-      return queue_reply(client, error_line(std::string("snapshot provider failed: ") + e.what()));
-    }
-    if (!snapshot) return queue_reply(client, error_line("no map snapshot available yet"));
-    const auto cells = static_cast<std::size_t>(std::max(0, snapshot->width_cells)) *
-                       static_cast<std::size_t>(std::max(0, snapshot->height_cells));
-    if (snapshot->cell_states.size() != cells) return queue_reply(client, error_line("snapshot size mismatch"));
-    nlohmann::json reply = snapshot->extra.is_object() ? snapshot->extra : nlohmann::json::object();
-    reply["width"] = snapshot->width_cells;
-    reply["height"] = snapshot->height_cells;
-    reply["cells"] = encode_base64(snapshot->cell_states.data(), snapshot->cell_states.size());
-    return queue_reply(client, reply.dump() + "\n");
+  // kSnapshot
+  if (!snapshot_provider_) return queue_reply(client, error_line("no map snapshot available"));
+  std::optional<CellStateSnapshot> snapshot;
+  try {
+    snapshot = snapshot_provider_();
+  } catch (const std::exception& e) {
+    return queue_reply(client, error_line(std::string("snapshot provider failed: ") + e.what()));
   }
-  // Echo a bounded prefix: the reply must not cost what the request did.
-  const std::string_view shown = utf8_prefix(cmd, kMaxEchoedCmdBytes);
-  const std::string shown_note =
-      shown.size() < cmd.size() ? "...\" (" + std::to_string(cmd.size()) + " bytes)" : std::string("\"");
-  queue_reply(client, error_line("unknown cmd \"" + std::string(shown) + shown_note));
+  if (!snapshot) return queue_reply(client, error_line("no map snapshot available yet"));
+  const auto cells = static_cast<std::size_t>(std::max(0, snapshot->width_cells)) *
+                     static_cast<std::size_t>(std::max(0, snapshot->height_cells));
+  if (snapshot->cell_states.size() != cells) return queue_reply(client, error_line("snapshot size mismatch"));
+  nlohmann::json reply = snapshot->extra.is_object() ? snapshot->extra : nlohmann::json::object();
+  reply["width"] = snapshot->width_cells;
+  reply["height"] = snapshot->height_cells;
+  reply["cells"] = encode_base64(snapshot->cell_states.data(), snapshot->cell_states.size());
+  queue_reply(client, reply.dump() + "\n");
 }
 
 void StatusServer::read_client(Client& client) {

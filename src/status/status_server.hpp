@@ -148,6 +148,20 @@ struct StatusServerConfig {
 // Longest unknown command name echoed back in an error reply.
 inline constexpr std::size_t kMaxEchoedCmdBytes = 64;
 
+// One request line, parsed: what handle_line() answers, separated from the
+// socket so it can be tested and fuzzed alone. Pure; never throws on any bytes
+// (invalid JSON and invalid UTF-8 are kInvalid).
+struct StatusRequest {
+  // kBlank: an empty or all-blank line (a keep-alive, not counted as a
+  // request); kInvalid: answered with {"error": error}.
+  enum class Kind : std::uint8_t { kBlank, kInvalid, kStatus, kConfig, kWatch, kSnapshot };
+  Kind kind = Kind::kBlank;
+  std::string error;        // kInvalid only; holds at most kMaxEchoedCmdBytes of the client's cmd
+  int watch_period_ms = 0;  // kWatch only: clamped to [min_watch_period_ms, 60000]
+};
+// line: without its '\n' (a trailing '\r' is dropped).
+StatusRequest parse_status_request(std::string_view line, int min_watch_period_ms);
+
 struct StatusSocketCounters {
   std::uint64_t clients = 0;           // connected now
   std::uint64_t clients_accepted = 0;  // since start
