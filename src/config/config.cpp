@@ -75,7 +75,9 @@ std::string toml_string(const std::string& value) {
       case '\t': out += "\\t"; break;
       case '\r': out += "\\r"; break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20) {
+        // TOML forbids raw control characters in a basic string: U+0000..U+001F
+        // (tab aside, escaped above) and DEL, U+007F.
+        if (static_cast<unsigned char>(c) < 0x20 || c == '\x7f') {
           char escape[8];
           std::snprintf(escape, sizeof escape, "\\u%04x", static_cast<unsigned>(c));
           out += escape;

@@ -102,12 +102,17 @@ void read_png_gray16(const std::string& path, Gray16Image& out) {
     failure = "implausible size " + std::to_string(width) + "x" + std::to_string(height);
   } else {
     png_set_swap(png);
+    // An Adam7-interlaced file comes as 7 passes over the rows; without this
+    // libpng hands out the passes' sub-images as if they were the rows.
+    const int passes = png_set_interlace_handling(png);
     out.width_px = static_cast<int>(width);
     out.height_px = static_cast<int>(height);
     out.pixels.resize(static_cast<std::size_t>(width) * height);
-    for (png_uint_32 y = 0; y < height; ++y) {
-      png_read_row(png, reinterpret_cast<png_bytep>(out.pixels.data() + static_cast<std::size_t>(y) * width),
-                   nullptr);
+    for (int pass = 0; pass < passes; ++pass) {
+      for (png_uint_32 y = 0; y < height; ++y) {
+        png_read_row(png, reinterpret_cast<png_bytep>(out.pixels.data() + static_cast<std::size_t>(y) * width),
+                     nullptr);
+      }
     }
     png_read_end(png, nullptr);
   }

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <string>
+#include <variant>
 
 #include "acquire/can_imu.hpp"
 #include "core/error.hpp"
@@ -36,6 +37,34 @@ TEST_CASE("error frames are counted by every class bit they carry", "[imu][can]"
   CHECK(counters.have_error_counts);
   CHECK(counters.last_tx_error_count == 97);
   CHECK(counters.last_rx_error_count == 130);
+}
+
+TEST_CASE("SocketCAN frames reach the decoder with their flags split off and at most 8 bytes", "[imu][can]") {
+  const std::array<std::uint8_t, 8> data{1, 2, 3, 4, 5, 6, 7, 8};
+  const travd::CanFrame standard = travd::to_can_frame(0x034, 6, data);
+  CHECK(standard.id == 0x034);
+  CHECK_FALSE(standard.extended_id);
+  CHECK_FALSE(standard.remote_request);
+  CHECK(standard.length_bytes == 6);
+  CHECK(standard.data == std::array<std::uint8_t, 8>{1, 2, 3, 4, 5, 6, 0, 0});
+
+  const travd::CanFrame extended = travd::to_can_frame(CAN_EFF_FLAG | CAN_RTR_FLAG | 0x1ABCDEF0u, 0, data);
+  CHECK(extended.id == 0x1ABCDEF0u);
+  CHECK(extended.extended_id);
+  CHECK(extended.remote_request);
+  CHECK(extended.data == std::array<std::uint8_t, 8>{});
+
+  // A standard id keeps only its 11 bits; a length over 8 (which the kernel
+  // does not send on CAN_RAW) copies 8 bytes and is left for the decoder to
+  // refuse as the wrong length.
+  const travd::CanFrame odd = travd::to_can_frame(0x7FFu | 0x800u, 200, data);
+  CHECK(odd.id == 0x7FF);
+  CHECK(odd.length_bytes == 200);
+  CHECK(odd.data == data);
+  travd::XsensCanConfig config;
+  config.acceleration_id = 0x7FF;
+  travd::XsensCanDecoder decoder(config);
+  CHECK(std::holds_alternative<travd::XsensMalformed>(decoder.decode(odd)));
 }
 
 TEST_CASE("error classes and controller states have names", "[imu][can]") {

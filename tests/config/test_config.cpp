@@ -196,6 +196,18 @@ TEST_CASE("to_toml writes every key and reads back to the same values", "[config
   CHECK(travd::config_keys().size() == 108);
 }
 
+TEST_CASE("to_toml escapes every control character a string can hold, DEL included", "[config]") {
+  // Found with fuzz_config's round-trip property (tests/fuzz): "\u007f" is a valid TOML escape, so a
+  // string can hold DEL, and to_toml printed it raw, which TOML forbids:
+  // `travd check-config --print` wrote a file the loader then refused.
+  const std::string text = "[replay]\nsequence_dir = \"a\\u007fb\\u0001c\\td\"\n";
+  const TravdConfig c = travd::parse_config(text, "del.toml");
+  REQUIRE(c.replay.sequence_dir == "a\x7f" "b\x01" "c\td");
+  const std::string printed = travd::to_toml(c);
+  CHECK_THAT(printed, Contains("sequence_dir = \"a\\u007fb\\u0001c\\td\""));
+  CHECK(travd::parse_config(printed, "printed.toml").replay.sequence_dir == c.replay.sequence_dir);
+}
+
 TEST_CASE("load_config names a missing file", "[config]") {
   const std::string missing = "/nonexistent/travd.toml";
   CHECK_THAT(input_error_message([&] { travd::load_config(missing); }), StartsWith(missing + ": "));

@@ -208,6 +208,39 @@ TEST_CASE("invalid JSON and unknown commands get an error and the connection sta
   CHECK(server.counters().errors == 3);
 }
 
+TEST_CASE("request lines parse without a socket", "[status]") {
+  using Kind = travd::StatusRequest::Kind;
+  const auto parse = [](std::string_view line) { return travd::parse_status_request(line, 10); };
+  CHECK(parse("").kind == Kind::kBlank);
+  CHECK(parse(" \t\r").kind == Kind::kBlank);
+  CHECK(parse("{\"cmd\":\"status\"}\r").kind == Kind::kStatus);
+  CHECK(parse("{\"cmd\":\"config\"}").kind == Kind::kConfig);
+  CHECK(parse("{\"cmd\":\"snapshot\"}").kind == Kind::kSnapshot);
+
+  const travd::StatusRequest watch_default = parse("{\"cmd\":\"watch\"}");
+  CHECK(watch_default.kind == Kind::kWatch);
+  CHECK(watch_default.watch_period_ms == 1000);
+  CHECK(parse("{\"cmd\":\"watch\",\"period_ms\":1}").watch_period_ms == 10);
+  CHECK(parse("{\"cmd\":\"watch\",\"period_ms\":1e300}").watch_period_ms == 60000);
+  CHECK(parse("{\"cmd\":\"watch\",\"period_ms\":250.7}").watch_period_ms == 250);
+
+  const travd::StatusRequest bad_period = parse("{\"cmd\":\"watch\",\"period_ms\":\"5\"}");
+  CHECK(bad_period.kind == Kind::kInvalid);
+  CHECK(bad_period.error == "period_ms must be a number");
+  CHECK(parse("{\"cmd\":").error == "invalid JSON");
+  CHECK(parse("\"cmd\\xff\"").kind == Kind::kInvalid);
+  CHECK(parse("{\"cmd\":3}").error == "request must be an object with a string \"cmd\"");
+  CHECK(parse("[{\"cmd\":\"status\"}]").kind == Kind::kInvalid);
+
+  // An unknown cmd is echoed cut at a character boundary, with its length.
+  const std::string long_cmd(30, 'x');
+  std::string accented;
+  for (int i = 0; i < 40; ++i) accented += "\xc3\xa9";  // e-acute, 2 bytes each: 80 bytes
+  CHECK(parse("{\"cmd\":\"" + long_cmd + "\"}").error == "unknown cmd \"" + long_cmd + "\"");
+  const travd::StatusRequest cut = parse("{\"cmd\":\"" + accented + "\"}");
+  CHECK(cut.error == "unknown cmd \"" + accented.substr(0, travd::kMaxEchoedCmdBytes) + "...\" (80 bytes)");
+}
+
 TEST_CASE("25 concurrent clients all get answers", "[status]") {
   TempDir dir;
   FakeDaemon daemon;
