@@ -29,7 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const bool fix_crc = (data[at + 2] & 1u) != 0;
     datagram.assign(data + at + 3, data + at + 3 + length);
     at += 3 + length;
-    if (fix_crc && datagram.size() >= kHeaderBytes) {
+    if (fix_crc && datagram.size() >= kMinHeaderBytes) {
       const std::uint32_t crc = datagram_crc(datagram);
       for (std::size_t i = 0; i < 4; ++i) datagram[TRAVD_UDP_CRC32_OFFSET + i] = static_cast<std::uint8_t>(crc >> (8u * i));
     }

@@ -61,9 +61,14 @@ def read_magic():
 
 MAGIC = read_magic()
 
-def datagram(seq, chunk, chunks, w, h, first, cells, stream=1, ts=1000):
-    header = struct.pack("<IHHQQHHHHHHiiIIIII", MAGIC, 1, 64, seq, ts, chunk, chunks, w, h, 40, 1, -400, -200,
+def datagram(seq, chunk, chunks, w, h, first, cells, stream=1, ts=1000, pose_state=None):
+    # 64 bytes: the first version-1 header (still accepted); with pose_state:
+    # the 72 bytes travd sends (+ pose_state, reserved).
+    size = 64 if pose_state is None else 72
+    header = struct.pack("<IHHQQHHHHHHiiIIIII", MAGIC, 1, size, seq, ts, chunk, chunks, w, h, 40, 1, -400, -200,
                          first, len(cells), 0, 0, stream)
+    if pose_state is not None:
+        header += struct.pack("<II", pose_state, 0)
     body = header + b"".join(struct.pack("<BBh", *c) for c in cells)
     crc = zlib.crc32(body) & 0xFFFFFFFF
     body = body[:56] + struct.pack("<I", crc) + body[60:]
@@ -75,6 +80,7 @@ put("map_reassembler", "two-chunks", datagram(2, 1, 2, 4, 3, 6, cells[6:]) + dat
 put("map_reassembler", "stale-dup-restart",
     datagram(5, 0, 1, 4, 3, 0, cells) + datagram(4, 0, 1, 4, 3, 0, cells) + datagram(5, 0, 1, 4, 3, 0, cells)
     + datagram(1, 0, 1, 4, 3, 0, cells, stream=2))
+put("map_reassembler", "header-72", datagram(3, 0, 1, 4, 3, 0, cells, pose_state=0x10001))
 put("map_reassembler", "incomplete", datagram(7, 0, 3, 4, 3, 0, cells[:4]) + datagram(8, 2, 3, 4, 3, 8, cells[8:]))
 
 # --- status_request: one request line.
