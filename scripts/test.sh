@@ -34,7 +34,7 @@ TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan --output-on-failure -j"
 
 echo "== build (libFuzzer targets: clang 14, ASan + UBSan)"
 # Only the fuzz targets, each from the few travd sources it needs
-# (tests/fuzz/CMakeLists.txt); about 2 minutes of the stage on 2 cores.
+# (tests/fuzz/CMakeLists.txt); about 2.5 of the stage's 3.5 minutes on 2 cores.
 CC=clang-14 CXX=clang++-14 cmake -S . -B build/fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRAVD_FUZZ=ON \
   -DTRAVD_SANITIZE=address,undefined -DTRAVD_WERROR=ON -DTRAVD_BUILD_TESTS=OFF -DTRAVD_BUILD_BENCH=OFF \
   -DTRAVD_FUZZ_SECONDS="${TRAVD_FUZZ_SECONDS:-10}" >/dev/null
