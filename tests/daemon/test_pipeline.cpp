@@ -237,15 +237,20 @@ class ShmReader {
   ShmReader(const ShmReader&) = delete;
   ShmReader& operator=(const ShmReader&) = delete;
   // A consistent copy's header (retries while the writer is mid-publish).
+  // The retries pause and are bounded by time, not by a count: under a
+  // sanitizer on a loaded machine one publish can outlast a thousand
+  // back-to-back attempts.
   travd_shm_header header() {
-    for (int attempt = 0; attempt < 1000; ++attempt) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    do {
       if (travd_shm_read(base_, copy_.data(), copy_.size()) == 0) {
         travd_shm_header h;
         std::memcpy(&h, copy_.data(), sizeof h);
         return h;
       }
-    }
-    FAIL("no consistent shm read in 1000 attempts");
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    } while (std::chrono::steady_clock::now() < deadline);
+    FAIL("no consistent shm read in 10 s");
     return {};
   }
 
