@@ -229,6 +229,8 @@ void GravityEstimator::update_quaternion(const XsensQuaternion& message, double 
   const Eigen::Matrix3d imu_to_world = message.imu_to_world.normalized().toRotationMatrix();
   gravity_from_orientation_cam_mps2_ =
       config_.imu_to_camera_rotation * (imu_to_world.transpose() * config_.world_gravity_mps2);
+  // p_world = R_imu_to_world p_imu and p_cam = R_imu_to_camera p_imu.
+  camera_to_world_ = Eigen::Quaterniond(imu_to_world * config_.imu_to_camera_rotation.transpose()).normalized();
   have_quaternion_ = true;
   last_quaternion_time_s_ = std::max(last_quaternion_time_s_, receive_time_s);
 }
@@ -241,6 +243,7 @@ GravityEstimate GravityEstimator::estimate(double now_s) const noexcept {
 
   const auto use_orientation = [&] {
     out.gravity_cam_mps2 = gravity_from_orientation_cam_mps2_;
+    out.camera_to_world = camera_to_world_;
     out.source = GravitySource::kOrientation;
     out.age_s = orientation_age_s;
   };

@@ -147,6 +147,10 @@ struct GravityEstimate {
   bool stale = true;
   // Time since the message the estimate comes from (infinity when none).
   double age_s = std::numeric_limits<double>::infinity();
+  // source == kOrientation: the camera's orientation in the IMU's world frame
+  // (the Xsens filter's quaternion through the mount), so consecutive frames
+  // give the depth odometry a rotation prior. Identity otherwise; then unused.
+  Eigen::Quaterniond camera_to_world = Eigen::Quaterniond::Identity();
 };
 
 struct GravityEstimatorCounters {
@@ -178,6 +182,7 @@ class GravityEstimator {
   GravityEstimatorConfig config_;
   GravityEstimatorCounters counters_;
   Eigen::Vector3d gravity_from_orientation_cam_mps2_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond camera_to_world_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d filtered_specific_force_imu_mps2_ = Eigen::Vector3d::Zero();
   double last_quaternion_time_s_ = -std::numeric_limits<double>::infinity();
   double last_acceleration_time_s_ = -std::numeric_limits<double>::infinity();

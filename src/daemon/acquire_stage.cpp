@@ -11,6 +11,7 @@ void AcquireStage::pick_gravity(PipelineState& pipeline, FrameSlot& slot) {
   // takes precedence.
   slot.gravity_stale = false;
   slot.gravity_time_ns = slot.arrival_time_ns;
+  slot.imu_camera_to_world.reset();
   GravityOrigin origin = slot.gravity_cam ? GravityOrigin::kSource : GravityOrigin::kNone;
   if (can_ != nullptr) {
     const double now_s = CanImuReader::monotonic_now_s();
@@ -21,6 +22,9 @@ void AcquireStage::pick_gravity(PipelineState& pipeline, FrameSlot& slot) {
     origin = origin_of(choice);
     if ((origin == GravityOrigin::kImu || origin == GravityOrigin::kImuHeld) && std::isfinite(imu.age_s)) {
       slot.gravity_time_ns = static_cast<std::int64_t>((now_s - imu.age_s) * 1e9);
+    }
+    if (origin == GravityOrigin::kImu && imu.source == GravitySource::kOrientation) {
+      slot.imu_camera_to_world = imu.camera_to_world;
     }
   } else if (!slot.gravity_cam) {
     slot.gravity_stale = true;
@@ -34,6 +38,7 @@ void AcquireStage::pick_gravity(PipelineState& pipeline, FrameSlot& slot) {
   if (report.present && !report.check.plausible()) {
     // Not used: a frame labelled with it would be wrong everywhere.
     slot.gravity_cam.reset();
+    slot.imu_camera_to_world.reset();
     slot.gravity_stale = true;
     pipeline.counters.gravity_implausible.add();
   }

@@ -41,6 +41,9 @@ struct FrameSlot {
   std::optional<Eigen::Vector3d> gravity_cam;   // pointing down, camera optical frame; absent = unknown
   bool gravity_stale = false;                    // from a stale source or the fallback
   std::int64_t gravity_time_ns = 0;              // CLOCK_MONOTONIC of the gravity reading
+  // The camera's orientation from the Xsens filter, when the frame's gravity
+  // came from it fresh (the depth odometry's rotation prior); else absent.
+  std::optional<Eigen::Quaterniond> imu_camera_to_world;
   std::optional<CameraToMap> ground_truth;       // replay only
   CameraToMap camera_to_map = CameraToMap::Identity();  // set by the label stage
   bool pose_reliable = true;

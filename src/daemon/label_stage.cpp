@@ -15,6 +15,7 @@ void LabelStage::run(PipelineState& pipeline) {
     query.capture_time_s = static_cast<double>(slot.capture_time_ns) * 1e-9;
     query.gravity_cam = slot.gravity_cam;
     query.ground_truth_camera_to_map = slot.ground_truth;
+    query.imu_camera_to_world = slot.imu_camera_to_world;
     query.normals = &slot.normals;
     const pose::PoseEstimate pose = pose_source_.lookup(query);
     pipeline.latest_pose_state.store(pose::pose_state_word(source_kind_, pose), std::memory_order_relaxed);

@@ -152,6 +152,7 @@ nlohmann::json pose_json(const pose::PoseSource& source) {
                   {"lost", p.icp.lost},
                   {"keyframes", p.icp.keyframes},
                   {"prior_used", p.icp.prior_used},
+                  {"rotation_prior_used", p.icp.rotation_prior_used},
                   {"inlier_share", p.icp.inlier_share},
                   {"rms_residual_m", p.icp.rms_residual_m},
                   {"weak_axes", weak_axes_text(p.icp.weak_mask)}};

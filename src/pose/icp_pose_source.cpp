@@ -61,6 +61,12 @@ PoseEstimate IcpPoseSource::lookup(const PoseQuery& query) noexcept {
   // p_previous = motion * p_current, both camera frames.
   if (prior_pose && last_prior_pose_) input.prior_motion = last_prior_pose_->inverse() * *prior_pose;
   last_prior_pose_ = prior_pose;
+  // R_previous_current from the IMU: p_prev = R_prev^T R_cur p_cur. Used for
+  // the guess and the weak rotations when there is no whole-motion prior.
+  if (query.imu_camera_to_world && last_imu_camera_to_world_) {
+    input.prior_rotation = (last_imu_camera_to_world_->conjugate() * *query.imu_camera_to_world).toRotationMatrix();
+  }
+  last_imu_camera_to_world_ = query.imu_camera_to_world;
   OdometryResult result;
   try {
     result = odometry_.track(*query.normals, input);
@@ -69,6 +75,7 @@ PoseEstimate IcpPoseSource::lookup(const PoseQuery& query) noexcept {
     return record(pose_estimate(CameraToMap::Identity(), PoseStatus::kUnavailable, PoseReason::kIcpLost));
   }
   count(result, input.prior_motion.has_value());
+  if (input.prior_rotation && !input.prior_motion) rotation_prior_used_.fetch_add(1, std::memory_order_relaxed);
   switch (result.status) {
     case OdometryStatus::kInitialising:
     case OdometryStatus::kGood: return record(pose_estimate(result.camera_to_map, PoseStatus::kGood, PoseReason::kNone));
@@ -98,6 +105,7 @@ PoseSourceCounters IcpPoseSource::counters() const noexcept {
   c.icp.lost = lost_.load(std::memory_order_relaxed);
   c.icp.keyframes = keyframes_.load(std::memory_order_relaxed);
   c.icp.prior_used = prior_used_.load(std::memory_order_relaxed);
+  c.icp.rotation_prior_used = rotation_prior_used_.load(std::memory_order_relaxed);
   c.icp.inlier_share = inlier_share_.load(std::memory_order_relaxed);
   c.icp.rms_residual_m = rms_residual_m_.load(std::memory_order_relaxed);
   c.icp.weak_mask = weak_mask_.load(std::memory_order_relaxed);

@@ -10,7 +10,9 @@
 //  - priors: the frame's gravity (roll and pitch stay consistent with the
 //    IMU); with "icp+udp" the base odometry's motion since the previous frame
 //    (the initial guess, and the motion in the directions the depth does not
-//    observe).
+//    observe); else, when consecutive frames carry the Xsens filter's
+//    orientation (query.imu_camera_to_world), the rotation between them (the
+//    guess's rotation, so a floor-only view's unobserved yaw follows the IMU).
 //  - verdict: good -> kGood; degenerate (a floor-only view: in-floor motion
 //    and yaw unobserved, taken from the prior or constant velocity) ->
 //    kUnreliable, icp_degenerate (fused, map flagged pose_unreliable); lost ->
@@ -56,8 +58,10 @@ class IcpPoseSource final : public PoseSource {
   std::unique_ptr<UdpOdometryPoseSource> prior_;
   bool started_ = false;
   std::optional<CameraToMap> last_prior_pose_;
+  std::optional<Eigen::Quaterniond> last_imu_camera_to_world_;
 
-  std::atomic<std::uint64_t> frames_{0}, good_{0}, degenerate_{0}, lost_{0}, keyframes_{0}, prior_used_{0};
+  std::atomic<std::uint64_t> frames_{0}, good_{0}, degenerate_{0}, lost_{0}, keyframes_{0}, prior_used_{0},
+      rotation_prior_used_{0};
   std::atomic<double> inlier_share_{0.0}, rms_residual_m_{0.0};
   std::atomic<std::uint8_t> weak_mask_{0};
 };

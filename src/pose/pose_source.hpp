@@ -43,6 +43,10 @@ struct PoseQuery {
   double capture_time_s = 0.0;                // CLOCK_MONOTONIC (replay: the sequence's time line)
   std::optional<Eigen::Vector3d> gravity_cam;  // camera frame, pointing down
   std::optional<CameraToMap> ground_truth_camera_to_map;  // replay only
+  // The camera's orientation from the IMU's orientation filter (its own world
+  // frame, any heading), when fresh: the depth odometry takes the rotation
+  // between consecutive frames as its rotation prior.
+  std::optional<Eigen::Quaterniond> imu_camera_to_world;
   // The frame's points and normals (the normals stage's output): what the
   // depth odometry registers. Valid for the call only.
   const NormalImage* normals = nullptr;
@@ -97,6 +101,7 @@ struct IcpCounters {
   std::uint64_t lost = 0;
   std::uint64_t keyframes = 0;
   std::uint64_t prior_used = 0;  // frames with a motion prior from the UDP odometry
+  std::uint64_t rotation_prior_used = 0;  // frames with only the IMU's rotation as prior
   // The latest frame:
   double inlier_share = 0.0;
   double rms_residual_m = 0.0;

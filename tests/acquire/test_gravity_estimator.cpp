@@ -171,6 +171,37 @@ TEST_CASE("low-pass restarts from the new sample after a gap", "[imu][gravity][l
   CHECK(g.z() == Approx(0.0).margin(1e-12));
 }
 
+TEST_CASE("the camera's orientation through the mount maps the camera's gravity to the world's", "[imu][gravity]") {
+  // camera_to_world is the depth odometry's rotation prior (issue 8): it must
+  // be the same rotation the gravity estimate came through, so that
+  // camera_to_world * gravity_cam == world gravity for any attitude, and a
+  // yaw of the IMU turns the camera about the world's vertical by that yaw.
+  GravityEstimatorConfig config;
+  config.imu_to_camera_rotation = forward_left_up_to_optical();
+  for (const double yaw_deg : {-120.0, 0.0, 33.0}) {
+    const Eigen::Quaterniond attitude =
+        Eigen::Quaterniond(Eigen::AngleAxisd(rad(yaw_deg), Eigen::Vector3d::UnitZ())) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(rad(17.0), Eigen::Vector3d(1, 2, 0).normalized()));
+    GravityEstimator estimator(config);
+    estimator.update(quaternion(attitude), 0.0);
+    const auto estimate = estimator.estimate(0.0);
+    REQUIRE(estimate.source == GravitySource::kOrientation);
+    const Eigen::Vector3d world_g = estimate.camera_to_world * estimate.gravity_cam_mps2;
+    CHECK(world_g.x() == Approx(0.0).margin(1e-9));
+    CHECK(world_g.y() == Approx(0.0).margin(1e-9));
+    CHECK(world_g.z() == Approx(-kG));
+    // The camera's optical axis (z) in the world is the IMU's forward (x).
+    const Eigen::Vector3d forward = estimate.camera_to_world * Eigen::Vector3d::UnitZ();
+    CHECK((forward - attitude * Eigen::Vector3d::UnitX()).norm() < 1e-9);
+  }
+  // Without quaternions there is no orientation: identity, unused.
+  GravityEstimator acceleration_only(config);
+  acceleration_only.update(acceleration(Eigen::Vector3d(0, 0, kG)), 0.0);
+  const auto estimate = acceleration_only.estimate(0.0);
+  CHECK(estimate.source == GravitySource::kAcceleration);
+  CHECK(estimate.camera_to_world.isApprox(Eigen::Quaterniond::Identity()));
+}
+
 TEST_CASE("orientation is preferred; acceleration takes over when quaternions stop", "[imu][gravity][source]") {
   GravityEstimatorConfig config;
   config.stale_after_s = 0.2;

@@ -98,3 +98,43 @@ TEST_CASE("icp pose source: a floor-only view is unreliable, a lost frame unavai
   CHECK(again.usable());
   CHECK(again.reason != PoseReason::kIcpLost);
 }
+
+TEST_CASE("icp pose source: on a floor-only view the yaw the depth cannot see follows the IMU's orientation",
+          "[pose][icp]") {
+  // The camera turns 1 deg per frame about the vertical over a bare floor:
+  // yaw is unobservable. With the Xsens orientation in the queries (in its own
+  // world frame, whose heading differs from the map's by 40 deg) the rotation
+  // between frames is the prior; without it the odometry holds its
+  // constant-velocity guess (rest).
+  travd::test::OdometryRig floor(travd::test::floor_scene(), 640, 480, true);
+  const Eigen::Quaterniond imu_world_from_map(Eigen::AngleAxisd(40.0 * travd::test::kDeg, Eigen::Vector3d::UnitZ()));
+  for (const bool with_imu : {false, true}) {
+    INFO((with_imu ? "with" : "without") << " the IMU orientation");
+    IcpPoseSource source(travd::OdometryConfig{}, floor.intrinsics(), mount(), nullptr);
+    CameraToMap first_pose = CameraToMap::Identity(), last_pose = CameraToMap::Identity();
+    constexpr int kFrames = 10;
+    for (int k = 0; k < kFrames; ++k) {
+      const CameraToMap truth = camera_pose(0.0, 0.0, kHeightM, 1.0 * k, 25.0);
+      PoseQuery q = query_for(truth, floor.render(truth, static_cast<std::uint64_t>(k + 1)), k / 30.0);
+      if (with_imu) q.imu_camera_to_world = imu_world_from_map * Eigen::Quaterniond(truth.linear());
+      const auto e = source.lookup(q);
+      REQUIRE(e.usable());
+      if (k == 0) first_pose = e.camera_to_map;
+      last_pose = e.camera_to_map;
+      if (k > 0) CHECK(e.status == PoseStatus::kUnreliable);  // still degenerate: the flag stays
+    }
+    const Eigen::Vector3d forward_first = first_pose.linear() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d forward_last = last_pose.linear() * Eigen::Vector3d::UnitZ();
+    const double turned_deg = std::atan2(forward_first.x() * forward_last.y() - forward_first.y() * forward_last.x(),
+                                         forward_first.head<2>().dot(forward_last.head<2>())) /
+                              travd::test::kDeg;
+    const auto c = source.counters();
+    if (with_imu) {
+      CHECK(turned_deg == Approx(kFrames - 1.0).margin(0.2));
+      CHECK(c.icp.rotation_prior_used == kFrames - 1);
+    } else {
+      CHECK(std::abs(turned_deg) < 0.5);
+      CHECK(c.icp.rotation_prior_used == 0);
+    }
+  }
+}
