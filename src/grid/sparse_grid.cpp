@@ -9,10 +9,11 @@
 namespace travd {
 namespace {
 
-// Cell indices are packed into 21 bits each: +-2^20 cells is +-42 km at 4 cm.
+// Cell indices are packed into 21 bits each (kMaxCellIndex).
 constexpr int kIndexBits = 21;
 constexpr std::int32_t kIndexBias = 1 << (kIndexBits - 1);
-constexpr float kMaxIndex = static_cast<float>(kIndexBias - 1);
+static_assert(kMaxCellIndex == kIndexBias - 1);
+constexpr float kMaxIndex = static_cast<float>(kMaxCellIndex);
 
 std::uint64_t pack_key(std::int32_t ix, std::int32_t iy, std::int32_t iz) {
   const auto u = [](std::int32_t v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v + kIndexBias)); };
@@ -57,10 +58,6 @@ void SparseGrid::reserve(std::size_t max_points, std::size_t max_columns) {
   columns_.reserve(std::min(max_cells, max_columns));
   if (box_column_.size() < max_columns) box_column_.resize(max_columns);
   if (box_count_.size() < max_columns + 1) box_count_.resize(max_columns + 1);
-}
-
-std::int32_t SparseGrid::cell_index(double coordinate_m) const {
-  return static_cast<std::int32_t>(std::floor(coordinate_m / cell_m_));
 }
 
 std::int64_t SparseGrid::find_column(std::int32_t ix, std::int32_t iy) const {

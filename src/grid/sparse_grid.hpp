@@ -21,12 +21,28 @@
 // boundaries are the same in every frame and in the ground truth.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include "core/types.hpp"
 
 namespace travd {
+
+// The cell indices travd represents: |index| <= kMaxCellIndex (2^20 - 1 cells,
+// +-42 km at 4 cm; the grid packs three into a 64-bit key). A coordinate
+// beyond, or a non-finite one, has no cell: every stage skips it as garbage
+// in, so no index arithmetic (neighbour offsets, window placement) overflows.
+inline constexpr std::int32_t kMaxCellIndex = (1 << 20) - 1;
+
+// floor(scaled) when representable, else nullopt; scaled = coordinate / cell
+// edge, computed by the caller in the precision its stage uses.
+[[nodiscard]] inline std::optional<std::int32_t> cell_index_of_scaled(double scaled) {
+  const double index = std::floor(scaled);
+  if (!(std::fabs(index) <= kMaxCellIndex)) return std::nullopt;  // NaN too
+  return static_cast<std::int32_t>(index);
+}
 
 struct GridConfig {
   double cell_m = 0.04;
@@ -73,7 +89,9 @@ class SparseGrid {
   [[nodiscard]] std::int64_t find_column(std::int32_t ix, std::int32_t iy) const;
 
   [[nodiscard]] double cell_m() const { return cell_m_; }
-  [[nodiscard]] std::int32_t cell_index(double coordinate_m) const;
+  [[nodiscard]] std::optional<std::int32_t> cell_index(double coordinate_m) const {
+    return cell_index_of_scaled(coordinate_m / cell_m_);
+  }
 
  private:
   template <bool kTransform>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "grid/sparse_grid.hpp"
+
 namespace travd {
 namespace {
 
@@ -44,9 +46,11 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
     const float len = towards.norm();
     if (len < 1e-6f) return;
     const Eigen::Vector2f beyond = near_map.head<2>() + towards * (half_cell / len);
+    const auto ix = cell_index_of_scaled(beyond.x() * inv_cell), iy = cell_index_of_scaled(beyond.y() * inv_cell);
+    if (!ix || !iy) return;  // beyond the grid's index range: garbage in
     DropEdge e;
-    e.ix = static_cast<std::int32_t>(std::floor(beyond.x() * inv_cell));
-    e.iy = static_cast<std::int32_t>(std::floor(beyond.y() * inv_cell));
+    e.ix = *ix;
+    e.iy = *iy;
     e.near_z_m = near_map.z();
     e.low_z_m = far_map.z();
     out.push_back(e);
@@ -84,8 +88,8 @@ void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_
         image.points_m[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)];
     if (!p_cam.allFinite()) return;
     const Eigen::Vector3f p = r * p_cam + t;
-    out.push_back(TruncatedColumn{static_cast<std::int32_t>(std::floor(p.x() * inv_cell)),
-                                  static_cast<std::int32_t>(std::floor(p.y() * inv_cell))});
+    const auto ix = cell_index_of_scaled(p.x() * inv_cell), iy = cell_index_of_scaled(p.y() * inv_cell);
+    if (ix && iy) out.push_back(TruncatedColumn{*ix, *iy});
   };
   for (int u = 0; u < w; ++u) {
     add(u, 0);

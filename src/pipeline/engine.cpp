@@ -52,14 +52,15 @@ void render_frame_labels(const Engine& engine, const CameraToMap& camera_to_map,
     const Eigen::Vector3f& p_cam = normals.points_m[i];
     if (!p_cam.allFinite()) continue;
     const Eigen::Vector3d p = camera_to_map * p_cam.cast<double>();
-    const auto column = grid.find_column(grid.cell_index(p.x()), grid.cell_index(p.y()));
+    const auto ix = grid.cell_index(p.x()), iy = grid.cell_index(p.y()), iz = grid.cell_index(p.z());
+    if (!ix || !iy || !iz) continue;
+    const auto column = grid.find_column(*ix, *iy);
     std::uint8_t* px = &rgb[3 * i];
     if (column < 0) continue;
     const ColumnLabel& label = labels.columns[static_cast<std::size_t>(column)];
     const auto cells = grid.cells_of(grid.columns()[static_cast<std::size_t>(column)]);
-    const std::int32_t iz = grid.cell_index(p.z());
     bool kept = false;
-    for (std::size_t k = 0; k < label.kept_cells && k < cells.size(); ++k) kept |= cells[k].iz == iz;
+    for (std::size_t k = 0; k < label.kept_cells && k < cells.size(); ++k) kept |= cells[k].iz == *iz;
     if (!kept) {
       px[0] = px[1] = px[2] = 128;
     } else if (label.label == Traversability::kNonTraversable) {

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include "grid/sparse_grid.hpp"
 #include "support/surfaces.hpp"
 
@@ -13,6 +15,19 @@ TEST_CASE("cell indices are floor(coordinate / cell) on both sides of zero", "[g
   CHECK(grid.cell_index(0.041) == 1);
   CHECK(grid.cell_index(-0.001) == -1);
   CHECK(grid.cell_index(-0.04 - 1e-9) == -2);
+}
+
+TEST_CASE("coordinates beyond the representable cell indices have no cell", "[grid]") {
+  SparseGrid grid(GridConfig{0.04});
+  const double limit_m = travd::kMaxCellIndex * 0.04;
+  CHECK(grid.cell_index(limit_m - 0.02) == travd::kMaxCellIndex - 1);
+  CHECK(grid.cell_index(-limit_m + 0.02) == -travd::kMaxCellIndex);
+  CHECK_FALSE(grid.cell_index(limit_m + 0.05).has_value());
+  CHECK_FALSE(grid.cell_index(-limit_m - 0.05).has_value());
+  CHECK_FALSE(grid.cell_index(1e300).has_value());
+  CHECK_FALSE(grid.cell_index(-1e300).has_value());
+  CHECK_FALSE(grid.cell_index(std::numeric_limits<double>::quiet_NaN()).has_value());
+  CHECK_FALSE(grid.cell_index(std::numeric_limits<double>::infinity()).has_value());
 }
 
 TEST_CASE("points land in their cells with mean point and mean normal", "[grid]") {

@@ -244,6 +244,38 @@ TEST_CASE("find_drop_edges finds a depth jump whose far side is lower", "[label]
   CHECK(drops.empty());
 }
 
+TEST_CASE("drop edges and cut columns beyond the grid's index range are skipped, not wrapped", "[label][drop]") {
+  // An absurd pose (1e300 m, as a hostile odometry datagram once gave) put
+  // every point beyond any representable cell; the edges once came out at
+  // INT_MIN and the neighbour offsets overflowed (undefined behaviour).
+  travd::NormalImage image;
+  image.resize(2, 1);
+  image.points_m[0] = Eigen::Vector3f(0.0f, 0.35f, 1.0f);
+  image.points_m[1] = Eigen::Vector3f(0.0f, 0.5f, 1.5f);
+  Eigen::Matrix3d r;
+  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  for (const double x_m : {1e300, -1e300, 1e7, -1e7}) {
+    INFO("camera at x = " << x_m << " m");
+    travd::CameraToMap camera_to_map = travd::CameraToMap::Identity();
+    camera_to_map.linear() = r;
+    camera_to_map.translation() = Eigen::Vector3d(x_m, 0, 0.5);
+    std::vector<travd::DropEdge> drops;
+    travd::find_drop_edges(image, camera_to_map, 0.04, 0.10, 0.03, drops);
+    CHECK(drops.empty());
+    std::vector<travd::TruncatedColumn> truncated;
+    travd::find_truncated_columns(image, camera_to_map, 0.04, truncated);
+    CHECK(truncated.empty());
+  }
+  // 40 km (1e6 cells) is still inside the range: found as at the origin.
+  travd::CameraToMap near_limit = travd::CameraToMap::Identity();
+  near_limit.linear() = r;
+  near_limit.translation() = Eigen::Vector3d(40000.0, 0, 0.5);
+  std::vector<travd::DropEdge> drops;
+  travd::find_drop_edges(image, near_limit, 0.04, 0.10, 0.03, drops);
+  REQUIRE(drops.size() == 1);
+  CHECK(drops[0].ix == 1000025);
+}
+
 TEST_CASE("no traversable verdict next to a column cut by the image border", "[label][truncated]") {
   travd::NormalImage image;
   image.resize(3, 3);
