@@ -31,7 +31,7 @@ const Recording* recording() {
     r.intrinsics = sequence.intrinsics();
     travd::NormalEstimator normals(travd::NormalsConfig{}, r.intrinsics);
     travd::DepthImage depth;
-    travd::Gray16Image raw;
+    travd::TumSequence::LoadScratch raw;
     for (std::size_t i = 0; i < std::min(kFrames, sequence.size()); ++i) {
       sequence.load_depth(i, depth, raw);
       r.frames.emplace_back();

@@ -1,6 +1,8 @@
 #include "acquire/tum_sequence.hpp"
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -18,46 +20,45 @@ namespace fs = std::filesystem;
 
 constexpr double kQuaternionNormTolerance = 1e-2;
 
-// One data line of a TUM text file, split at whitespace.
+// One data line of a TUM text file, split at whitespace. Views into the
+// reader's line buffer: valid until its next next().
 struct DataLine {
+  static constexpr std::size_t kMaxFields = 9;  // groundtruth has 8
   int number = 0;
-  std::vector<std::string_view> fields;
+  std::size_t field_count = 0;  // may exceed kMaxFields: only the count is kept then
+  std::array<std::string_view, kMaxFields> fields{};
 };
 
-class TextFile {
+// Reads a text file a line at a time (never whole: a recording's depth.txt
+// can have millions of lines); comment ('#' first) and blank lines skipped.
+class LineReader {
  public:
-  // Reads path; comment ('#' first) and blank lines are dropped.
-  explicit TextFile(std::string path) : path_(std::move(path)) {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) throw InputError(path_, std::string("cannot open: ") + std::strerror(errno));
-    std::string line;
-    int number = 0;
-    while (std::getline(in, line)) {
-      ++number;
-      raw_lines_.push_back(line);
-      line_numbers_.push_back(number);
-    }
-    if (in.bad()) throw InputError(path_, "read error");
-    for (std::size_t i = 0; i < raw_lines_.size(); ++i) {
-      const std::string_view text = raw_lines_[i];
-      DataLine data;
-      data.number = line_numbers_[i];
+  explicit LineReader(std::string path) : path_(std::move(path)), in_(path_, std::ios::binary) {
+    if (!in_) throw InputError(path_, std::string("cannot open: ") + std::strerror(errno));
+  }
+
+  // The next data line, false at the end.
+  bool next(DataLine& data) {
+    while (std::getline(in_, text_)) {
+      data.number = ++number_;
+      data.field_count = 0;
+      const std::string_view text = text_;
       std::size_t pos = 0;
       while (pos < text.size()) {
         const auto start = text.find_first_not_of(" \t\r", pos);
         if (start == std::string_view::npos) break;
         const auto end = std::min(text.find_first_of(" \t\r", start), text.size());
-        data.fields.push_back(text.substr(start, end - start));
+        if (data.field_count < DataLine::kMaxFields) data.fields[data.field_count] = text.substr(start, end - start);
+        ++data.field_count;
         pos = end;
       }
-      if (data.fields.empty() || data.fields.front().front() == '#') continue;
-      lines_.push_back(std::move(data));
+      if (data.field_count == 0 || data.fields[0].front() == '#') continue;
+      return true;
     }
+    if (in_.bad()) throw InputError(path_, "read error");
+    return false;
   }
-  TextFile(const TextFile&) = delete;  // lines_ views into raw_lines_
-  TextFile& operator=(const TextFile&) = delete;
 
-  [[nodiscard]] const std::vector<DataLine>& lines() const { return lines_; }
   [[nodiscard]] const std::string& path() const { return path_; }
 
   [[noreturn]] void fail(const DataLine& line, const std::string& message) const {
@@ -65,9 +66,9 @@ class TextFile {
   }
 
   void expect_fields(const DataLine& line, std::size_t count, const char* layout) const {
-    if (line.fields.size() != count) {
+    if (line.field_count != count) {
       fail(line, "expected " + std::to_string(count) + " fields '" + layout + "', got " +
-                     std::to_string(line.fields.size()));
+                     std::to_string(line.field_count));
     }
   }
 
@@ -95,69 +96,73 @@ class TextFile {
 
  private:
   std::string path_;
-  std::vector<std::string> raw_lines_;
-  std::vector<int> line_numbers_;
-  std::vector<DataLine> lines_;
+  std::ifstream in_;
+  std::string text_;
+  int number_ = 0;
 };
 
-template <typename Sample>
-struct TimedSamples {
-  std::vector<double> timestamps_s;
-  std::vector<Sample> samples;
+// Matches a timestamped file's samples to the frames' increasing timestamps,
+// reading the file once alongside them: the sample nearest to each frame (the
+// earlier one on a tie), if within max_dt. Keeps two samples, not the file.
+template <typename Sample, typename Parse>
+class NearestSampleStream {
+ public:
+  NearestSampleStream(const std::string& path, Parse parse) : reader_(path), parse_(std::move(parse)) { advance(); }
 
-  // Index of the sample nearest to t, if within max_dt.
-  [[nodiscard]] std::optional<std::size_t> nearest(double t, double max_dt) const {
-    if (timestamps_s.empty()) return std::nullopt;
-    const auto it = std::lower_bound(timestamps_s.begin(), timestamps_s.end(), t);
-    std::size_t best = static_cast<std::size_t>(it - timestamps_s.begin());
-    if (best == timestamps_s.size() || (best > 0 && t - timestamps_s[best - 1] <= timestamps_s[best] - t)) {
-      --best;
+  std::optional<Sample> nearest(double t, double max_dt) {
+    while (after_ && after_->first < t) {
+      before_ = after_;
+      advance();
     }
-    if (std::abs(timestamps_s[best] - t) > max_dt) return std::nullopt;
-    return best;
+    const std::optional<std::pair<double, Sample>>* best = &after_;
+    if (!after_ || (before_ && t - before_->first <= after_->first - t)) best = &before_;
+    if (!*best || std::abs((*best)->first - t) > max_dt) return std::nullopt;
+    return (*best)->second;
   }
+
+  // Reads what is left, so that a defect anywhere in the file is reported.
+  void finish() {
+    while (after_) advance();
+  }
+
+ private:
+  void advance() {
+    DataLine line;
+    if (!reader_.next(line)) {
+      after_.reset();
+      return;
+    }
+    const double t = reader_.timestamp(line, previous_);
+    after_.emplace(t, parse_(reader_, line));
+  }
+
+  LineReader reader_;
+  Parse parse_;
+  double previous_ = -std::numeric_limits<double>::infinity();
+  std::optional<std::pair<double, Sample>> before_, after_;
 };
 
-TimedSamples<CameraToMap> read_groundtruth(const std::string& path) {
-  const TextFile file(path);
-  TimedSamples<CameraToMap> poses;
-  double previous = -std::numeric_limits<double>::infinity();
-  for (const DataLine& line : file.lines()) {
-    file.expect_fields(line, 8, "timestamp tx ty tz qx qy qz qw");
-    const double t = file.timestamp(line, previous);
-    const Eigen::Vector3d translation(file.number(line, 1, "tx"), file.number(line, 2, "ty"),
-                                      file.number(line, 3, "tz"));
-    Eigen::Quaterniond q(file.number(line, 7, "qw"), file.number(line, 4, "qx"), file.number(line, 5, "qy"),
-                         file.number(line, 6, "qz"));
-    const double norm = q.norm();
-    if (norm == 0.0) file.fail(line, "zero quaternion");
-    if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
-      file.fail(line, "quaternion norm " + std::to_string(norm) + " is not 1 (tolerance " +
-                          std::to_string(kQuaternionNormTolerance) + ")");
-    }
-    q.normalize();
-    CameraToMap pose = CameraToMap::Identity();
-    pose.linear() = q.toRotationMatrix();
-    pose.translation() = translation;
-    poses.timestamps_s.push_back(t);
-    poses.samples.push_back(pose);
+std::pair<Eigen::Quaterniond, Eigen::Vector3d> parse_pose(const LineReader& file, const DataLine& line) {
+  file.expect_fields(line, 8, "timestamp tx ty tz qx qy qz qw");
+  const Eigen::Vector3d translation(file.number(line, 1, "tx"), file.number(line, 2, "ty"),
+                                    file.number(line, 3, "tz"));
+  Eigen::Quaterniond q(file.number(line, 7, "qw"), file.number(line, 4, "qx"), file.number(line, 5, "qy"),
+                       file.number(line, 6, "qz"));
+  const double norm = q.norm();
+  if (norm == 0.0) file.fail(line, "zero quaternion");
+  if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
+    file.fail(line, "quaternion norm " + std::to_string(norm) + " is not 1 (tolerance " +
+                        std::to_string(kQuaternionNormTolerance) + ")");
   }
-  return poses;
+  q.normalize();
+  return {q, translation};
 }
 
-TimedSamples<Eigen::Vector3d> read_accelerometer(const std::string& path) {
-  const TextFile file(path);
-  TimedSamples<Eigen::Vector3d> gravity;
-  double previous = -std::numeric_limits<double>::infinity();
-  for (const DataLine& line : file.lines()) {
-    file.expect_fields(line, 4, "timestamp ax ay az");
-    const double t = file.timestamp(line, previous);
-    const Eigen::Vector3d specific_force(file.number(line, 1, "ax"), file.number(line, 2, "ay"),
-                                         file.number(line, 3, "az"));
-    gravity.timestamps_s.push_back(t);
-    gravity.samples.push_back(-specific_force);
-  }
-  return gravity;
+Eigen::Vector3d parse_gravity(const LineReader& file, const DataLine& line) {
+  file.expect_fields(line, 4, "timestamp ax ay az");
+  const Eigen::Vector3d specific_force(file.number(line, 1, "ax"), file.number(line, 2, "ay"),
+                                       file.number(line, 3, "az"));
+  return -specific_force;
 }
 
 struct Calibration {
@@ -167,12 +172,20 @@ struct Calibration {
 };
 
 Calibration read_calibration(const std::string& path) {
-  const TextFile file(path);
-  if (file.lines().empty()) throw InputError(path, "no data line (expected 'fx fy cx cy [depth_scale]')");
-  if (file.lines().size() > 1) file.fail(file.lines()[1], "more than one data line");
-  const DataLine& line = file.lines().front();
-  if (line.fields.size() != 4 && line.fields.size() != 5) {
-    file.fail(line, "expected 4 or 5 fields 'fx fy cx cy [depth_scale]', got " + std::to_string(line.fields.size()));
+  LineReader file(path);
+  DataLine line;
+  if (!file.next(line)) throw InputError(path, "no data line (expected 'fx fy cx cy [depth_scale]')");
+  // The views point into the reader's buffer, which the look for a second
+  // line reuses: keep the first line's fields.
+  std::array<std::string, DataLine::kMaxFields> kept;
+  for (std::size_t i = 0; i < std::min(line.field_count, DataLine::kMaxFields); ++i) {
+    kept[i] = std::string(line.fields[i]);
+    line.fields[i] = kept[i];
+  }
+  DataLine extra;
+  if (file.next(extra)) file.fail(extra, "more than one data line");
+  if (line.field_count != 4 && line.field_count != 5) {
+    file.fail(line, "expected 4 or 5 fields 'fx fy cx cy [depth_scale]', got " + std::to_string(line.field_count));
   }
   Calibration calibration;
   calibration.line = line.number;
@@ -181,7 +194,7 @@ Calibration read_calibration(const std::string& path) {
   calibration.cx_px = file.number(line, 2, "cx");
   calibration.cy_px = file.number(line, 3, "cy");
   if (calibration.fx_px <= 0.0 || calibration.fy_px <= 0.0) file.fail(line, "focal lengths must be > 0");
-  if (line.fields.size() == 5) {
+  if (line.field_count == 5) {
     calibration.depth_units_per_m = file.number(line, 4, "depth_scale");
     if (*calibration.depth_units_per_m <= 0.0) file.fail(line, "depth_scale must be > 0");
   }
@@ -204,44 +217,56 @@ TumSequence TumSequence::open(const std::string& dir, double max_time_difference
   const std::string depth_list = (root / "depth.txt").string();
   if (!fs::exists(depth_list, ec)) throw InputError(depth_list, "missing (a TUM sequence needs depth.txt)");
   {
-    const TextFile file(depth_list);
+    LineReader file(depth_list);
     double previous = -std::numeric_limits<double>::infinity();
-    for (const DataLine& line : file.lines()) {
+    for (DataLine line; file.next(line);) {
       file.expect_fields(line, 2, "timestamp path");
-      TumFrame frame;
+      FrameRecord frame{};
       frame.timestamp_s = file.timestamp(line, previous);
-      const fs::path image(line.fields[1]);
-      frame.depth_path = image.is_absolute() ? image.string() : (root / image).string();
+      if (sequence.paths_.size() + line.fields[1].size() > std::numeric_limits<std::uint32_t>::max()) {
+        file.fail(line, "depth.txt's paths exceed 4 GiB");
+      }
+      frame.path_begin = static_cast<std::uint32_t>(sequence.paths_.size());
       frame.depth_txt_line = line.number;
-      sequence.frames_.push_back(std::move(frame));
+      sequence.paths_.append(line.fields[1]);
+      sequence.frames_.push_back(frame);
     }
     if (sequence.frames_.empty()) throw InputError(depth_list, "lists no depth images");
+    sequence.frames_.shrink_to_fit();
+    sequence.paths_.shrink_to_fit();
   }
 
   const std::string groundtruth = (root / "groundtruth.txt").string();
   if (fs::exists(groundtruth, ec)) {
     sequence.has_poses_ = true;
-    const auto poses = read_groundtruth(groundtruth);
-    for (TumFrame& frame : sequence.frames_) {
-      if (const auto i = poses.nearest(frame.timestamp_s, max_time_difference_s)) {
-        frame.camera_to_world = poses.samples[*i];
+    NearestSampleStream<std::pair<Eigen::Quaterniond, Eigen::Vector3d>, decltype(&parse_pose)> poses(groundtruth,
+                                                                                                       &parse_pose);
+    for (FrameRecord& frame : sequence.frames_) {
+      if (const auto pose = poses.nearest(frame.timestamp_s, max_time_difference_s)) {
+        frame.pose = static_cast<std::int32_t>(sequence.poses_.size());
+        sequence.poses_.push_back(PoseRecord{pose->first, pose->second});
       }
     }
+    poses.finish();
+    sequence.poses_.shrink_to_fit();
   }
 
   const std::string accelerometer = (root / "accelerometer.txt").string();
   if (fs::exists(accelerometer, ec)) {
     sequence.has_accelerometer_ = true;
-    const auto gravity = read_accelerometer(accelerometer);
-    for (TumFrame& frame : sequence.frames_) {
-      if (const auto i = gravity.nearest(frame.timestamp_s, max_time_difference_s)) {
-        frame.gravity_cam = gravity.samples[*i];
+    NearestSampleStream<Eigen::Vector3d, decltype(&parse_gravity)> gravity(accelerometer, &parse_gravity);
+    for (FrameRecord& frame : sequence.frames_) {
+      if (const auto g = gravity.nearest(frame.timestamp_s, max_time_difference_s)) {
+        frame.gravity = static_cast<std::int32_t>(sequence.gravity_.size());
+        sequence.gravity_.push_back(*g);
       }
     }
+    gravity.finish();
+    sequence.gravity_.shrink_to_fit();
   }
 
   // The first image fixes the sequence's resolution (and the default intrinsics).
-  const Gray16Image first = read_png_gray16(sequence.frames_.front().depth_path);
+  const Gray16Image first = read_png_gray16(sequence.depth_path(0));
   sequence.intrinsics_ = Intrinsics::kinect_default(first.width_px, first.height_px);
 
   const std::string calibration_path = (root / "calibration.txt").string();
@@ -262,16 +287,57 @@ TumSequence TumSequence::open(const std::string& dir, double max_time_difference
   return sequence;
 }
 
-void TumSequence::load_depth(std::size_t i, DepthImage& out, Gray16Image& scratch) const {
-  const TumFrame& f = frame(i);
-  read_png_gray16(f.depth_path, scratch);
-  if (scratch.width_px != intrinsics_.width_px || scratch.height_px != intrinsics_.height_px) {
-    throw InputError(f.depth_path, "size " + std::to_string(scratch.width_px) + "x" +
-                                       std::to_string(scratch.height_px) + " differs from the sequence's " +
+const TumSequence::FrameRecord& TumSequence::record(std::size_t i) const {
+  if (i >= frames_.size()) {
+    throw std::out_of_range("TumSequence: frame " + std::to_string(i) + " of " + std::to_string(frames_.size()));
+  }
+  return frames_[i];
+}
+
+TumFrame TumSequence::frame(std::size_t i) const {
+  const FrameRecord& r = record(i);
+  TumFrame f;
+  f.timestamp_s = r.timestamp_s;
+  f.depth_txt_line = r.depth_txt_line;
+  if (r.pose >= 0) {
+    const PoseRecord& p = poses_[static_cast<std::size_t>(r.pose)];
+    CameraToMap pose = CameraToMap::Identity();
+    pose.linear() = p.rotation.toRotationMatrix();
+    pose.translation() = p.translation;
+    f.camera_to_world = pose;
+  }
+  if (r.gravity >= 0) f.gravity_cam = gravity_[static_cast<std::size_t>(r.gravity)];
+  return f;
+}
+
+void TumSequence::depth_path(std::size_t i, std::string& out) const {
+  const FrameRecord& r = record(i);
+  const std::size_t end = i + 1 < frames_.size() ? frames_[i + 1].path_begin : paths_.size();
+  const std::string_view written = std::string_view(paths_).substr(r.path_begin, end - r.path_begin);
+  out.clear();
+  if (written.front() != '/') {
+    out.append(directory_);
+    if (!directory_.empty() && directory_.back() != '/') out.push_back('/');
+  }
+  out.append(written);
+}
+
+std::string TumSequence::depth_path(std::size_t i) const {
+  std::string out;
+  depth_path(i, out);
+  return out;
+}
+
+void TumSequence::load_depth(std::size_t i, DepthImage& out, LoadScratch& scratch) const {
+  depth_path(i, scratch.path);
+  read_png_gray16(scratch.path, scratch.image);
+  if (scratch.image.width_px != intrinsics_.width_px || scratch.image.height_px != intrinsics_.height_px) {
+    throw InputError(scratch.path, "size " + std::to_string(scratch.image.width_px) + "x" +
+                                       std::to_string(scratch.image.height_px) + " differs from the sequence's " +
                                        std::to_string(intrinsics_.width_px) + "x" +
                                        std::to_string(intrinsics_.height_px));
   }
-  depth_from_gray16(scratch, depth_units_per_m_, out);
+  depth_from_gray16(scratch.image, depth_units_per_m_, out);
 }
 
 void depth_from_gray16(const Gray16Image& raw, double units_per_m, DepthImage& out) {

@@ -86,6 +86,7 @@ int run_odometry(const OdometryOptions& options) {
                             options.prior_path.empty() ? Trajectory{} : read_tum_trajectory(options.prior_path));
   DepthImage depth;
   Gray16Image raw;
+  std::string depth_path;
   NormalImage image;
   Trajectory estimate;
   std::vector<double> odometry_ms, normals_ms;
@@ -93,9 +94,10 @@ int run_odometry(const OdometryOptions& options) {
   for (std::size_t i = 0; i < total; ++i) {
     const TumFrame& frame = sequence.frame(i);
     try {
-      read_png_gray16(frame.depth_path, raw);
+      sequence.depth_path(i, depth_path);
+      read_png_gray16(depth_path, raw);
       if (raw.width_px != intrinsics.width_px || raw.height_px != intrinsics.height_px) {
-        throw InputError(frame.depth_path, "image size differs from the sequence's first image");
+        throw InputError(depth_path, "image size differs from the sequence's first image");
       }
       depth_from_gray16(raw, units_per_m, depth);
     } catch (const InputError& e) {

@@ -56,7 +56,7 @@ SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdCon
   if (icp) odometry.emplace(sequence, config, engine.intrinsics(), pose.odometry_prior);
   SequenceReplayResult result;
   DepthImage depth;
-  Gray16Image scratch;
+  TumSequence::LoadScratch scratch;
   for (std::size_t i = 0; i < std::min(frame_count, sequence.size()); ++i) {
     try {
       CameraToMap camera_to_map;

@@ -77,9 +77,9 @@ void AcquireStage::run(PipelineState& pipeline) {
       ended_logged = true;
       continue;
     }
-    if (result == NextResult::kBadFrame) {
+    if (result == NextResult::kBadFrame || result == NextResult::kBadFrameAgain) {
       pipeline.counters.bad_frames.add();
-      log.post("source: %s", source_.error());
+      if (result == NextResult::kBadFrame) log.post("source: %s", source_.error());
       continue;
     }
     const std::int64_t start_ns = slot.arrival_time_ns;
@@ -87,7 +87,9 @@ void AcquireStage::run(PipelineState& pipeline) {
     pipeline.counters.acquired.add();
     slot.degraded_bits = 0;
     pick_gravity(pipeline, slot);
-    pipeline.last_arrival_ns.store(slot.arrival_time_ns, std::memory_order_relaxed);
+    // When a frame came, not when it was due: a replay behind its schedule
+    // still delivers (input_stale means nothing arrives).
+    pipeline.last_arrival_ns.store(monotonic_now_ns(), std::memory_order_relaxed);
     pipeline.finish(Stage::kAcquire, slot, start_ns);
     pipeline.hand_on(slot_index, Stage::kNormals);
     index = kNone;

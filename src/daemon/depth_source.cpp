@@ -61,9 +61,16 @@ ReplayDepthSource::ReplayDepthSource(const TravdConfig& config)
       loop_(config.replay.loop) {
   if (sequence_.size() == 0) throw InputError(sequence_.directory() + "/depth.txt", "lists no depth frames");
   error_.reserve(512);
+  reported_bad_.assign(sequence_.size(), false);
 }
 
 void ReplayDepthSource::start() { start_ns_ = monotonic_now_ns(); }
+
+double ReplayDepthSource::frame_period_s() const {
+  if (sequence_.size() < 2) return 1.0 / 30.0;
+  const double span_s = sequence_.frame(sequence_.size() - 1).timestamp_s - sequence_.frame(0).timestamp_s;
+  return span_s / static_cast<double>(sequence_.size() - 1);
+}
 
 NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds timeout) noexcept {
   if (next_index_ >= sequence_.size()) {
@@ -74,8 +81,7 @@ NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
     }
     // The next pass starts one mean frame period after the last frame.
     const double span_s = sequence_.frame(sequence_.size() - 1).timestamp_s - sequence_.frame(0).timestamp_s;
-    const double period_s = sequence_.size() > 1 ? span_s / static_cast<double>(sequence_.size() - 1) : 1.0 / 30.0;
-    pass_offset_ns_ += to_ns(span_s + period_s);
+    pass_offset_ns_ += to_ns(span_s + frame_period_s());
     next_index_ = 0;
     passes_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -94,8 +100,11 @@ NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
   try {
     sequence_.load_depth(index, slot.depth, scratch_);
   } catch (const std::exception& e) {
-    // A bad recorded frame costs that frame only.
+    // A bad recorded frame costs that frame only; a looping replay logs each
+    // bad frame once and counts it on every pass.
     bad_frames_.fetch_add(1, std::memory_order_relaxed);
+    if (reported_bad_[index]) return NextResult::kBadFrameAgain;
+    reported_bad_[index] = true;
     error_.assign(sequence_.directory()).append("/depth.txt:").append(std::to_string(frame.depth_txt_line));
     error_.append(": frame skipped: ").append(e.what());
     return NextResult::kBadFrame;
@@ -104,6 +113,13 @@ NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
   // this source's own cost and counts into the latency.
   slot.capture_time_ns = realtime_ ? due_ns : monotonic_now_ns();
   slot.arrival_time_ns = slot.capture_time_ns;
+  if (realtime_) {
+    // Behind its schedule (images that decode slower than the recording's
+    // rate): the frames still come, late; counted and shown, not stale.
+    const std::int64_t behind_ns = monotonic_now_ns() - due_ns;
+    behind_ns_.store(behind_ns, std::memory_order_relaxed);
+    if (behind_ns > to_ns(frame_period_s())) late_frames_.fetch_add(1, std::memory_order_relaxed);
+  }
   slot.gravity_cam = frame.gravity_cam;
   slot.ground_truth = frame.camera_to_world;
   frames_.fetch_add(1, std::memory_order_relaxed);
@@ -119,6 +135,8 @@ nlohmann::json ReplayDepthSource::status() const {
           {"frames_read", frames_.load(std::memory_order_relaxed)},
           {"bad_frames", bad_frames_.load(std::memory_order_relaxed)},
           {"passes_completed", passes_.load(std::memory_order_relaxed)},
+          {"late_frames", late_frames_.load(std::memory_order_relaxed)},
+          {"behind_schedule_s", realtime_ ? static_cast<double>(behind_ns_.load(std::memory_order_relaxed)) * 1e-9 : 0.0},
           {"ended", ended_.load(std::memory_order_relaxed)}};
 }
 

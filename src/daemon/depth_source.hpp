@@ -23,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -42,6 +43,7 @@ enum class NextResult : std::uint8_t {
   kNothing,   // no frame within the timeout (or the camera is away)
   kEnded,     // a replay without loop reached its end: no more frames will come
   kBadFrame,  // a recorded frame could not be read; error() says why
+  kBadFrameAgain,  // a recorded frame that failed on an earlier loop pass again: count it, it was logged then
 };
 
 class DepthSource {
@@ -78,17 +80,21 @@ class ReplayDepthSource final : public DepthSource {
   [[nodiscard]] const TumSequence& sequence() const { return sequence_; }
 
  private:
+  [[nodiscard]] double frame_period_s() const;  // the recording's mean
   TumSequence sequence_;
   bool realtime_;
   bool loop_;
-  Gray16Image scratch_;
+  TumSequence::LoadScratch scratch_;
   std::string error_;
+  std::vector<bool> reported_bad_;  // per frame: its failure was logged
   std::size_t next_index_ = 0;
   std::int64_t start_ns_ = 0;        // monotonic time of frame 0 of the current pass
   std::int64_t pass_offset_ns_ = 0;  // added per loop pass
   std::atomic<std::uint64_t> frames_{0};
   std::atomic<std::uint64_t> bad_frames_{0};
   std::atomic<std::uint64_t> passes_{0};
+  std::atomic<std::uint64_t> late_frames_{0};  // delivered over a frame period behind their due time
+  std::atomic<std::int64_t> behind_ns_{0};     // the latest frame's delay behind its due time
   std::atomic<bool> ended_{false};
 };
 

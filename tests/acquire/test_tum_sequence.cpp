@@ -56,7 +56,7 @@ TEST_CASE("open reads depth.txt and defaults without the optional files", "[acqu
   REQUIRE(s.size() == 3);
   CHECK(s.frame(0).timestamp_s == 1.04);
   CHECK(s.frame(2).timestamp_s == 1.50);
-  CHECK(s.frame(1).depth_path == seq.tmp.file("depth/b.png"));
+  CHECK(s.depth_path(1) == seq.tmp.file("depth/b.png"));
   CHECK(s.frame(0).depth_txt_line == 3);
   CHECK(s.frame(1).depth_txt_line == 5);
   CHECK_FALSE(s.has_poses());
@@ -76,7 +76,7 @@ TEST_CASE("load_depth converts units to metres and keeps 0 invalid", "[acquire][
   SequenceDir seq;
   const TumSequence s = TumSequence::open(seq.dir);
   DepthImage depth;
-  Gray16Image scratch;
+  travd::TumSequence::LoadScratch scratch;
   s.load_depth(1, depth, scratch);
   REQUIRE(depth.width_px == kWidth);
   REQUIRE(depth.height_px == kHeight);
@@ -86,10 +86,10 @@ TEST_CASE("load_depth converts units to metres and keeps 0 invalid", "[acquire][
 
   // Same size again: buffers are reused, not reallocated.
   const float* depth_buffer = depth.depth_m.data();
-  const std::uint16_t* raw_buffer = scratch.pixels.data();
+  const std::uint16_t* raw_buffer = scratch.image.pixels.data();
   s.load_depth(2, depth, scratch);
   CHECK(depth.depth_m.data() == depth_buffer);
-  CHECK(scratch.pixels.data() == raw_buffer);
+  CHECK(scratch.image.pixels.data() == raw_buffer);
 }
 
 TEST_CASE("depth_from_gray16 divides by the scale", "[acquire][tum]") {
@@ -179,7 +179,7 @@ TEST_CASE("calibration.txt overrides intrinsics and the depth scale", "[acquire]
     const TumSequence s = TumSequence::open(seq.dir);
     CHECK(s.depth_units_per_m() == 1000.0);
     DepthImage depth;
-    Gray16Image scratch;
+    travd::TumSequence::LoadScratch scratch;
     s.load_depth(0, depth, scratch);
     CHECK(depth.at(1, 0) == Approx(1.0));
   }
@@ -274,7 +274,7 @@ TEST_CASE("bad depth PNGs are refused naming the PNG", "[acquire][tum]") {
   SequenceDir seq;
   const TumSequence s = TumSequence::open(seq.dir);
   DepthImage depth;
-  Gray16Image scratch;
+  travd::TumSequence::LoadScratch scratch;
   const std::string b = seq.tmp.file("depth/b.png");
   SECTION("missing") {
     std::filesystem::remove(b);

@@ -41,4 +41,4 @@ target_compile_definitions(test_daemon_signals PRIVATE
 add_dependencies(test_daemon_signals travd travd-sim daemon_shm_probe travd-shm-read)
 
 # The pipeline in-process (lead's): allocations, drops, staleness, stop, progress.
-travd_test(daemon_pipeline SOURCES test_pipeline.cpp test_gravity_choice.cpp DEPS travd_daemon)
+travd_test(daemon_pipeline SOURCES test_pipeline.cpp test_gravity_choice.cpp test_replay_source.cpp DEPS travd_daemon)

@@ -76,7 +76,7 @@ inline FakenectDumpSummary write_fakenect_from_sequence(const std::string& seque
   std::vector<Eigen::Vector3d> forces_cam;
   std::size_t valid = 0, total = 0;
   DepthImage depth;
-  Gray16Image scratch;
+  TumSequence::LoadScratch scratch;
   for (std::size_t i = 0; i < sequence.size(); ++i) {
     sequence.load_depth(i, depth, scratch);
     if (depth.width_px != 640 || depth.height_px != 480) throw std::runtime_error("fakenect needs 640x480 frames");

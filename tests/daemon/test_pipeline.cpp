@@ -108,6 +108,9 @@ class MemoryDepthSource final : public DepthSource {
     int absurd_from = -1;
     int absurd_count = 0;
     bool streaming_after_last = false;  // a camera that streams but delivers nothing more
+    // Frames stamped this long before they are handed over: a replay running
+    // behind its recording's schedule.
+    std::chrono::nanoseconds arrival_lag{0};
   };
   explicit MemoryDepthSource(Options options) : options_(options) {
     const Scene scene;
@@ -145,7 +148,7 @@ class MemoryDepthSource final : public DepthSource {
     }
     const auto i = static_cast<std::size_t>(served_.load() % kDistinctFrames);
     std::copy(frames_[i].depth_m.begin(), frames_[i].depth_m.end(), slot.depth.depth_m.begin());
-    slot.capture_time_ns = travd::daemon::monotonic_now_ns();
+    slot.capture_time_ns = travd::daemon::monotonic_now_ns() - options_.arrival_lag.count();
     slot.arrival_time_ns = slot.capture_time_ns;
     slot.gravity_cam = gravity_cam_;
     slot.ground_truth = poses_[i];
@@ -498,15 +501,10 @@ std::size_t occurrences(const std::string& text, const std::string& what) {
 
 TEST_CASE("pipeline: a pose no window can be placed at holds the window, flagged, counted, logged once",
           "[daemon][pipeline]") {
-#if defined(__SANITIZE_ADDRESS__)
-  // KNOWN DEFECT, open in issue 11: in the ASan + UBSan (Debug) build this
-  // test fails within seconds, without a sanitizer report, while it passes in
-  // the -Werror build; the cause is not found yet (the Catch output is lost
-  // to this test's stderr capture). Until it is, the test runs in the other
-  // builds only.
-  SUCCEED("skipped under AddressSanitizer: known defect (issue 11 note)");
-  return;
-#endif
+  // Under UBSan this once aborted with its report lost to the stderr capture:
+  // the absurd frames' drop edges had cell indices of INT_MIN and the
+  // neighbour offsets overflowed. Cells beyond the index range are skipped now
+  // (grid::kMaxCellIndex; tests/label, tests/grid).
   const std::string shm = unique_shm_name("held");
   TravdConfig config = test_config(shm);
   MemoryDepthSource::Options options;
@@ -542,6 +540,25 @@ TEST_CASE("pipeline: a pose no window can be placed at holds the window, flagged
   const std::string text = log.text();
   CHECK(occurrences(text, "cannot place the map window") == 1);
   CHECK(occurrences(text, "map window follows the camera again") == 1);
+}
+
+TEST_CASE("pipeline: frames that keep coming late are not stale input", "[daemon][pipeline]") {
+  // A replay behind its schedule stamps frames with their due times, seconds
+  // ago; they still arrive, so the map is not flagged input_stale (it was,
+  // when staleness was judged by the frames' stamps).
+  const std::string shm = unique_shm_name("late");
+  TravdConfig config = test_config(shm);
+  config.daemon.input_stale_s = 2.0;
+  MemoryDepthSource::Options options;
+  options.arrival_lag = 10s;
+  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+  daemon.start();
+  ShmReader reader(shm);
+  REQUIRE(run_until(daemon, [&] { return reader.header().map_sequence >= 20; }, 120s));
+  const travd_shm_header header = reader.header();
+  CHECK((header.degraded_bits & TRAVD_SHM_DEGRADED_INPUT_STALE) == 0);
+  CHECK(daemon.status()["degraded"]["reasons"].dump().find("input_stale") == std::string::npos);
+  daemon.stop();
 }
 
 TEST_CASE("pipeline: the shm heartbeat advances while no map is published", "[daemon][pipeline]") {

@@ -60,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
     DepthImage depth;
-    Gray16Image scratch;
+    travd::TumSequence::LoadScratch scratch;
     try {
       sequence.load_depth(0, depth, scratch);
       FUZZ_CHECK(depth.width_px == 4 && depth.height_px == 3);

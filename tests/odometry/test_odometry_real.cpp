@@ -23,7 +23,7 @@ TEST_CASE("odometry: TUM fr1_xyz, first 300 frames, ATE < 5 cm", "[odometry][rea
   travd::NormalEstimator normals(travd::NormalsConfig{}, sequence.intrinsics());
   travd::DepthOdometry odometry(travd::OdometryConfig{}, sequence.intrinsics(), *sequence.frame(0).camera_to_world);
   travd::DepthImage depth;
-  travd::Gray16Image raw;
+  travd::TumSequence::LoadScratch raw;
   travd::NormalImage image;
   travd::Trajectory estimate;
   int lost = 0;
