@@ -191,12 +191,22 @@ TEST_CASE("lookups while the receiver thread inserts", "[udp_odometry][concurren
     for (int k = 0; k < kDatagrams; ++k) {
       const std::int64_t t = t0 + k * kMs;
       (void)sender.send(datagram(static_cast<std::uint32_t>(k), t, {static_cast<double>(k) * 1e-3, 0, 0}, 0.0));
-      if (k % 8 == 7) std::this_thread::sleep_for(std::chrono::microseconds(500));
+      if (k % 8 == 7) {
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
+        // At most 16 in flight: on a loaded machine the receiver may not run
+        // for a while, and a full socket buffer would drop datagrams (the
+        // kernel's choice, not the receiver's; tested with SO_RXQ_OVFL).
+        const auto limit = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+        while (receiver.counters().datagrams + 16 < static_cast<std::uint64_t>(k + 1) &&
+               std::chrono::steady_clock::now() < limit) {
+          std::this_thread::sleep_for(std::chrono::microseconds(200));
+        }
+      }
     }
     sent_all.store(true);
   });
   long trustworthy = 0, wrong = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   // The end test comes after a lookup: a reader that a loaded machine starts
   // only once everything is in still makes its lookups (else trustworthy
   // stays 0 and the test fails by scheduling luck).
