@@ -4,6 +4,6 @@ target_link_libraries(travd_catch_main PUBLIC Catch2::Catch2)
 # Tests mirror src/ (one folder per stage library) and tools/sim; e2e runs
 # the whole engine on simulated scenes, vm the CAN paths on a real kernel.
 foreach(folder core normals grid label fuse shm udp service status io acquire kinect config pipeline odometry rt pose daemon app
-        sim e2e vm)
+        sim e2e vm soak)
   add_subdirectory(${folder})
 endforeach()

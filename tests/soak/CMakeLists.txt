@@ -1,0 +1,6 @@
+# Soak (issue 11): the whole daemon on a looping fast replay with every
+# consumer attached. The suite runs 2 minutes of it; tests/soak/soak.sh
+# BUILD_DIR runs the hour (README "Soak").
+add_test(NAME soak_2min
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/soak.sh ${PROJECT_BINARY_DIR} --seconds 120 --warmup-s 40 --sample-s 5)
+set_tests_properties(soak_2min PROPERTIES LABELS soak TIMEOUT 400)
