@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/types.hpp"
+
 namespace travd::app {
 
 struct ReplayOptions {
@@ -30,6 +32,31 @@ struct LabelOptions {
   std::string config_path;
 };
 int run_label(const LabelOptions& options);
+
+struct BenchOptions {
+  std::string depth_png;
+  std::string gravity;     // "gx,gy,gz", camera optical frame, pointing down
+  std::string intrinsics;  // "fx,fy,cx,cy" or empty
+  std::optional<double> depth_units_per_m;
+  std::string config_path;
+  std::size_t repeat = 30;
+};
+// Times each step of the per-frame method and the whole frame on one depth
+// image (warm, median of `repeat`), and the depth odometry on it.
+int run_bench(const BenchOptions& options);
+
+// One depth image with what `label` and `bench` take on the command line:
+// the gravity-aligned pose from --gravity, the intrinsics (Kinect defaults for
+// its size unless given), the depth in metres. Throws InputError naming the
+// option or the file.
+struct SingleFrame {
+  DepthImage depth;
+  Intrinsics intrinsics;
+  Eigen::Vector3d gravity_cam = Eigen::Vector3d::Zero();
+  CameraToMap camera_to_map = CameraToMap::Identity();
+};
+SingleFrame load_single_frame(const std::string& depth_png, const std::string& gravity, const std::string& intrinsics,
+                              std::optional<double> depth_units_per_m);
 
 struct ScoreOptions {
   std::string estimate_yaml;

@@ -33,29 +33,41 @@ std::vector<double> parse_number_list(const std::string& text, std::size_t n, co
   return values;
 }
 
-int run_label(const LabelOptions& options) {
-  const TravdConfig config = options.config_path.empty() ? TravdConfig{} : load_config(options.config_path);
-  const std::vector<double> g = parse_number_list(options.gravity, 3, "--gravity");
+SingleFrame load_single_frame(const std::string& depth_png, const std::string& gravity, const std::string& intrinsics,
+                              std::optional<double> depth_units_per_m) {
+  const std::vector<double> g = parse_number_list(gravity, 3, "--gravity");
   const auto camera_to_map = camera_to_map_from_gravity(Eigen::Vector3d(g[0], g[1], g[2]));
   if (!camera_to_map) {
-    throw InputError("--gravity", "'" + options.gravity + "' is zero or along the optical axis");
+    throw InputError("--gravity", "'" + gravity + "' is zero or along the optical axis");
   }
-  const Gray16Image png = read_png_gray16(options.depth_png);
-  Intrinsics intrinsics = Intrinsics::kinect_default(png.width_px, png.height_px);
-  if (!options.intrinsics.empty()) {
-    const std::vector<double> k = parse_number_list(options.intrinsics, 4, "--intrinsics");
+  const Gray16Image png = read_png_gray16(depth_png);
+  SingleFrame frame;
+  frame.gravity_cam = Eigen::Vector3d(g[0], g[1], g[2]);
+  frame.camera_to_map = *camera_to_map;
+  frame.intrinsics = Intrinsics::kinect_default(png.width_px, png.height_px);
+  if (!intrinsics.empty()) {
+    const std::vector<double> k = parse_number_list(intrinsics, 4, "--intrinsics");
     if (k[0] <= 0 || k[1] <= 0) throw InputError("--intrinsics", "focal lengths must be positive");
-    intrinsics.fx_px = k[0];
-    intrinsics.fy_px = k[1];
-    intrinsics.cx_px = k[2];
-    intrinsics.cy_px = k[3];
+    frame.intrinsics.fx_px = k[0];
+    frame.intrinsics.fy_px = k[1];
+    frame.intrinsics.cx_px = k[2];
+    frame.intrinsics.cy_px = k[3];
   }
-  const double units_per_m = options.depth_units_per_m.value_or(5000.0);
+  const double units_per_m = depth_units_per_m.value_or(5000.0);
   if (!(units_per_m > 0.0) || !std::isfinite(units_per_m)) {
     throw InputError("--depth-scale", "must be a positive number of PNG units per metre");
   }
-  DepthImage depth;
-  depth_from_gray16(png, units_per_m, depth);
+  depth_from_gray16(png, units_per_m, frame.depth);
+  return frame;
+}
+
+int run_label(const LabelOptions& options) {
+  const TravdConfig config = options.config_path.empty() ? TravdConfig{} : load_config(options.config_path);
+  const SingleFrame frame =
+      load_single_frame(options.depth_png, options.gravity, options.intrinsics, options.depth_units_per_m);
+  const DepthImage& depth = frame.depth;
+  const CameraToMap* camera_to_map = &frame.camera_to_map;
+  const Intrinsics& intrinsics = frame.intrinsics;
 
   Engine engine(engine_config(config), intrinsics);
   const FrameStats stats = engine.label_only(depth, *camera_to_map);

@@ -53,6 +53,16 @@ int main(int argc, char** argv) {
   label_cmd->add_option("--config", label.config_path, "TOML config");
   label_cmd->add_option("--out", label.out_png, "Output PNG")->required();
 
+  travd::app::BenchOptions bench;
+  auto* bench_cmd = cli.add_subcommand("bench", "Time each stage and the whole frame on one depth image");
+  bench_cmd->add_option("depth", bench.depth_png, "16-bit depth PNG")->required();
+  bench_cmd->add_option("--gravity", bench.gravity, "gx,gy,gz in the camera optical frame, pointing down")
+      ->required();
+  bench_cmd->add_option("--intrinsics", bench.intrinsics, "fx,fy,cx,cy in pixels (default: Kinect)");
+  bench_cmd->add_option("--depth-scale", bench.depth_units_per_m, "PNG units per metre (default 5000)");
+  bench_cmd->add_option("--repeat", bench.repeat, "Timed runs; every figure is their median (default 30)");
+  bench_cmd->add_option("--config", bench.config_path, "TOML config");
+
   travd::app::ScoreOptions score;
   auto* score_cmd = cli.add_subcommand("score", "Score a map against a ground-truth map");
   score_cmd->add_option("map", score.estimate_yaml, "Estimated map.yaml")->required();
@@ -92,6 +102,7 @@ int main(int argc, char** argv) {
     }
     if (*replay_cmd) return travd::app::run_replay(replay);
     if (*label_cmd) return travd::app::run_label(label);
+    if (*bench_cmd) return travd::app::run_bench(bench);
     if (*odometry_cmd) return travd::app::run_odometry(odometry);
     if (*score_cmd) return travd::app::run_score(score);
   } catch (const travd::InputError& e) {

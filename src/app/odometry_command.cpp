@@ -15,6 +15,7 @@
 #include "acquire/tum_sequence.hpp"
 #include "app/commands.hpp"
 #include "app/sequence_odometry.hpp"
+#include "app/timing.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "eval/tum_trajectory.hpp"
@@ -24,18 +25,6 @@
 
 namespace travd::app {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
 
 // Prints ATE / RPE of estimate against the sequence's groundtruth.txt; false without one.
 bool print_score(const std::string& sequence_dir, const Trajectory& estimate, const char* label) {

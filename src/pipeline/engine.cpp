@@ -29,9 +29,10 @@ const NormalImage& Engine::compute_normals(const DepthImage& depth) {
   return normals_;
 }
 
-FrameStats Engine::label_and_fuse(const CameraToMap& camera_to_map) {
-  const FrameStats stats = label_step_.run(normals_, camera_to_map, labels_);
+FrameStats Engine::label_and_fuse(const CameraToMap& camera_to_map, FrameStepObserver* observer) {
+  const FrameStats stats = label_step_.run(normals_, camera_to_map, labels_, observer);
   fuse_step(map_, labels_);
+  if (observer != nullptr) observer->step_done(FrameStep::kFuse);
   return stats;
 }
 

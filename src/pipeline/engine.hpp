@@ -26,9 +26,10 @@ class Engine {
   FrameStats process(const DepthImage& depth, const CameraToMap& camera_to_map);
   // process() in two halves, for a caller that needs the frame's points and
   // normals to find its pose (the depth odometry): compute_normals(), then
-  // label_and_fuse() with the pose, which labels those normals.
+  // label_and_fuse() with the pose, which labels those normals (observer, when
+  // given, hears each step after the normals finish: frame_steps.hpp).
   const NormalImage& compute_normals(const DepthImage& depth);
-  FrameStats label_and_fuse(const CameraToMap& camera_to_map);
+  FrameStats label_and_fuse(const CameraToMap& camera_to_map, FrameStepObserver* observer = nullptr);
   // Labels one frame without touching the map (the single-image case).
   FrameStats label_only(const DepthImage& depth, const CameraToMap& camera_to_map);
 

@@ -23,15 +23,22 @@ LabelStep::LabelStep(const EngineConfig& config, const Intrinsics& intrinsics)
   truncated_.reserve(4 * pixels);
 }
 
-FrameStats LabelStep::run(const NormalImage& normals, const CameraToMap& camera_to_map, FrameLabels& out) {
+FrameStats LabelStep::run(const NormalImage& normals, const CameraToMap& camera_to_map, FrameLabels& out,
+                          FrameStepObserver* observer) {
+  const auto done = [observer](FrameStep step) {
+    if (observer != nullptr) observer->step_done(step);
+  };
   grid_.build(normals.points_m, normals.normals, camera_to_map);
+  done(FrameStep::kGrid);
   if (labeller_.config().detect_drops) {
     find_drop_edges(normals, camera_to_map, grid_.cell_m(), max_step_m_, drop_jump_m_at_1m_, drops_);
   }
   if (labeller_.config().distrust_truncated_columns) {
     find_truncated_columns(normals, camera_to_map, grid_.cell_m(), truncated_);
   }
+  done(FrameStep::kRules);
   labeller_.label(grid_, camera_to_map.translation(), out, drops_, truncated_);
+  done(FrameStep::kLabel);
   // Counted from the cells (thousands) rather than the pixels (hundreds of thousands).
   FrameStats stats;
   for (const GridCell& cell : grid_.cells()) {

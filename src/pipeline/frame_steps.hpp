@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "fuse/traversability_map.hpp"
@@ -44,6 +45,19 @@ struct FrameStats {
   std::size_t non_traversable_columns = 0;
 };
 
+// The sub-steps of a frame after its normals, in their order. A caller that
+// wants to know where a frame's time goes (`travd bench`) passes an observer;
+// the steps call it as each finishes, so the timing lives in the caller (the
+// steps keep no clock) and the order is still defined here alone.
+enum class FrameStep : std::uint8_t { kGrid, kRules, kLabel, kFuse };
+class FrameStepObserver {
+ public:
+  virtual void step_done(FrameStep step) = 0;
+
+ protected:
+  ~FrameStepObserver() = default;
+};
+
 // A frame's x-y footprint within the sensor range, in grid columns, with
 // margin: what the grid, the labeller and a frame's labels are sized for.
 std::size_t max_columns_per_frame(const NormalsConfig& normals, const GridConfig& grid);
@@ -63,8 +77,10 @@ class LabelStep {
  public:
   LabelStep(const EngineConfig& config, const Intrinsics& intrinsics);
   // Labels one frame whose points and normals are `normals`, seen from
-  // camera_to_map (rigid, into a gravity-aligned map frame, z up).
-  FrameStats run(const NormalImage& normals, const CameraToMap& camera_to_map, FrameLabels& out);
+  // camera_to_map (rigid, into a gravity-aligned map frame, z up). observer,
+  // when given, hears kGrid, kRules and kLabel as each finishes.
+  FrameStats run(const NormalImage& normals, const CameraToMap& camera_to_map, FrameLabels& out,
+                 FrameStepObserver* observer = nullptr);
   [[nodiscard]] const SparseGrid& grid() const { return grid_; }
   [[nodiscard]] const LabelConfig& config() const { return labeller_.config(); }
 

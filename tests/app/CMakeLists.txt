@@ -4,3 +4,10 @@ add_test(NAME app_commands_good_and_bad_input
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/commands.sh $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd>
                  ${CMAKE_CURRENT_BINARY_DIR}/work ${PROJECT_SOURCE_DIR}/config)
 set_tests_properties(app_commands_good_and_bad_input PROPERTIES LABELS replay TIMEOUT 600)
+
+# travd bench on a simulated and a real frame (the real one skipped when
+# ../shared is absent), and its errors.
+add_test(NAME app_bench_command
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench.sh $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd>
+                 ${CMAKE_CURRENT_BINARY_DIR}/bench-work ${TRAVD_TUM_FR1_XYZ_DIR})
+set_tests_properties(app_bench_command PROPERTIES LABELS replay TIMEOUT 600)
