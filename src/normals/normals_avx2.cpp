@@ -412,6 +412,14 @@ class Avx2Kernel {
                      _mm256_set_m128(hi.cov[4], lo.cov[4]), _mm256_set_m128(hi.cov[5], lo.cov[5])};
       const __m256 ok8 =
           _mm256_and_ps(valid8, _mm256_cmp_ps(_mm256_set_m128(hi.ok, lo.ok), _mm256_set1_ps(0.5f), _CMP_GT_OQ));
+      store_xyz8(f_.points_m + out, _mm256_blendv_ps(nan, _mm256_set_m128(hi.px, lo.px), valid8),
+                 _mm256_blendv_ps(nan, _mm256_set_m128(hi.py, lo.py), valid8), _mm256_blendv_ps(nan, z8, valid8));
+      // Depth but no valid window in all eight (holes, depth edges, the image
+      // border): the eigen step would only be masked to NaN below, so skip it.
+      if (_mm256_movemask_ps(ok8) == 0) {
+        store_xyz8(f_.normals + out, nan, nan, nan);
+        continue;
+      }
       __m256 nx;
       __m256 ny;
       __m256 nz;
@@ -426,8 +434,6 @@ class Avx2Kernel {
       ny = _mm256_blendv_ps(nan, _mm256_xor_ps(ny, flip), ok8);
       nz = _mm256_blendv_ps(nan, _mm256_xor_ps(nz, flip), ok8);
       store_xyz8(f_.normals + out, nx, ny, nz);
-      store_xyz8(f_.points_m + out, _mm256_blendv_ps(nan, _mm256_set_m128(hi.px, lo.px), valid8),
-                 _mm256_blendv_ps(nan, _mm256_set_m128(hi.py, lo.py), valid8), _mm256_blendv_ps(nan, z8, valid8));
     }
   }
 
