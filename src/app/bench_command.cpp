@@ -47,9 +47,9 @@ Eigen::Isometry3d bench_motion() {
 
 int run_bench(const BenchOptions& options) {
   if (options.repeat == 0) throw InputError("--repeat", "must be at least 1");
-  const TravdConfig config = options.config_path.empty() ? TravdConfig{} : load_config(options.config_path);
-  const SingleFrame frame =
-      load_single_frame(options.depth_png, options.gravity, options.intrinsics, options.depth_units_per_m);
+  const TravdConfig config =
+      options.frame.config_path.empty() ? TravdConfig{} : load_config(options.frame.config_path);
+  const SingleFrame frame = load_single_frame(options.frame);
   Engine engine(engine_config(config), frame.intrinsics);
   DepthOdometry odometry(config.odometry, frame.intrinsics);
 
@@ -90,7 +90,7 @@ int run_bench(const BenchOptions& options) {
   const double odom = median(odometry_ms);
   std::printf("%s: %dx%d, %zu points, %zu normals, %zu columns (%zu non-traversable); normals path %s; "
               "median of %zu runs after %zu warm-up\n",
-              options.depth_png.c_str(), frame.depth.width_px, frame.depth.height_px, stats.valid_points,
+              options.frame.depth_png.c_str(), frame.depth.width_px, frame.depth.height_px, stats.valid_points,
               stats.valid_normals, stats.columns, stats.non_traversable_columns,
               engine.normals_path() == NormalsPath::kSimd ? "AVX2" : "scalar", options.repeat, kWarmupFrames);
   std::printf("  %-50s %9s\n", "stage", "ms");

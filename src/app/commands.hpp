@@ -23,30 +23,31 @@ struct ReplayOptions {
 };
 int run_replay(const ReplayOptions& options);
 
-struct LabelOptions {
-  std::string depth_png;
-  std::string out_png;
-  std::string gravity;       // "gx,gy,gz", camera optical frame, pointing down
-  std::string intrinsics;    // "fx,fy,cx,cy" or empty
-  std::optional<double> depth_units_per_m;
-  std::string config_path;
-};
-int run_label(const LabelOptions& options);
-
-struct BenchOptions {
+// What `label` and `bench` take about their one depth image.
+struct FrameOptions {
   std::string depth_png;
   std::string gravity;     // "gx,gy,gz", camera optical frame, pointing down
   std::string intrinsics;  // "fx,fy,cx,cy" or empty
   std::optional<double> depth_units_per_m;
   std::string config_path;
+};
+
+struct LabelOptions {
+  FrameOptions frame;
+  std::string out_png;
+};
+int run_label(const LabelOptions& options);
+
+struct BenchOptions {
+  FrameOptions frame;
   std::size_t repeat = 30;
 };
 // Times each step of the per-frame method and the whole frame on one depth
 // image (warm, median of `repeat`), and the depth odometry on it.
 int run_bench(const BenchOptions& options);
 
-// One depth image with what `label` and `bench` take on the command line:
-// the gravity-aligned pose from --gravity, the intrinsics (Kinect defaults for
+// One depth image as FrameOptions describe it: the gravity-aligned pose from
+// --gravity, the intrinsics (Kinect defaults for
 // its size unless given), the depth in metres. Throws InputError naming the
 // option or the file.
 struct SingleFrame {
@@ -55,8 +56,7 @@ struct SingleFrame {
   Eigen::Vector3d gravity_cam = Eigen::Vector3d::Zero();
   CameraToMap camera_to_map = CameraToMap::Identity();
 };
-SingleFrame load_single_frame(const std::string& depth_png, const std::string& gravity, const std::string& intrinsics,
-                              std::optional<double> depth_units_per_m);
+SingleFrame load_single_frame(const FrameOptions& options);
 
 struct ScoreOptions {
   std::string estimate_yaml;

@@ -33,14 +33,15 @@ std::vector<double> parse_number_list(const std::string& text, std::size_t n, co
   return values;
 }
 
-SingleFrame load_single_frame(const std::string& depth_png, const std::string& gravity, const std::string& intrinsics,
-                              std::optional<double> depth_units_per_m) {
+SingleFrame load_single_frame(const FrameOptions& options) {
+  const std::string& gravity = options.gravity;
+  const std::string& intrinsics = options.intrinsics;
   const std::vector<double> g = parse_number_list(gravity, 3, "--gravity");
   const auto camera_to_map = camera_to_map_from_gravity(Eigen::Vector3d(g[0], g[1], g[2]));
   if (!camera_to_map) {
     throw InputError("--gravity", "'" + gravity + "' is zero or along the optical axis");
   }
-  const Gray16Image png = read_png_gray16(depth_png);
+  const Gray16Image png = read_png_gray16(options.depth_png);
   SingleFrame frame;
   frame.gravity_cam = Eigen::Vector3d(g[0], g[1], g[2]);
   frame.camera_to_map = *camera_to_map;
@@ -53,7 +54,7 @@ SingleFrame load_single_frame(const std::string& depth_png, const std::string& g
     frame.intrinsics.cx_px = k[2];
     frame.intrinsics.cy_px = k[3];
   }
-  const double units_per_m = depth_units_per_m.value_or(5000.0);
+  const double units_per_m = options.depth_units_per_m.value_or(5000.0);
   if (!(units_per_m > 0.0) || !std::isfinite(units_per_m)) {
     throw InputError("--depth-scale", "must be a positive number of PNG units per metre");
   }
@@ -62,9 +63,9 @@ SingleFrame load_single_frame(const std::string& depth_png, const std::string& g
 }
 
 int run_label(const LabelOptions& options) {
-  const TravdConfig config = options.config_path.empty() ? TravdConfig{} : load_config(options.config_path);
-  const SingleFrame frame =
-      load_single_frame(options.depth_png, options.gravity, options.intrinsics, options.depth_units_per_m);
+  const TravdConfig config =
+      options.frame.config_path.empty() ? TravdConfig{} : load_config(options.frame.config_path);
+  const SingleFrame frame = load_single_frame(options.frame);
   const DepthImage& depth = frame.depth;
   const CameraToMap* camera_to_map = &frame.camera_to_map;
   const Intrinsics& intrinsics = frame.intrinsics;

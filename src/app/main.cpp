@@ -43,25 +43,23 @@ int main(int argc, char** argv) {
                          "With --pose icp: TUM camera trajectory (e.g. wheel odometry through the mount) as the "
                          "motion prior");
 
+  // The one depth image `label` and `bench` work on, and how to read it.
+  const auto add_frame_options = [](CLI::App* cmd, travd::app::FrameOptions& frame) {
+    cmd->add_option("depth", frame.depth_png, "16-bit depth PNG")->required();
+    cmd->add_option("--gravity", frame.gravity, "gx,gy,gz in the camera optical frame, pointing down")->required();
+    cmd->add_option("--intrinsics", frame.intrinsics, "fx,fy,cx,cy in pixels (default: Kinect)");
+    cmd->add_option("--depth-scale", frame.depth_units_per_m, "PNG units per metre (default 5000)");
+    cmd->add_option("--config", frame.config_path, "TOML config");
+  };
   travd::app::LabelOptions label;
   auto* label_cmd = cli.add_subcommand("label", "Label a single depth image (the paper's Fig. 1)");
-  label_cmd->add_option("depth", label.depth_png, "16-bit depth PNG")->required();
-  label_cmd->add_option("--gravity", label.gravity, "gx,gy,gz in the camera optical frame, pointing down")
-      ->required();
-  label_cmd->add_option("--intrinsics", label.intrinsics, "fx,fy,cx,cy in pixels (default: Kinect)");
-  label_cmd->add_option("--depth-scale", label.depth_units_per_m, "PNG units per metre (default 5000)");
-  label_cmd->add_option("--config", label.config_path, "TOML config");
+  add_frame_options(label_cmd, label.frame);
   label_cmd->add_option("--out", label.out_png, "Output PNG")->required();
 
   travd::app::BenchOptions bench;
   auto* bench_cmd = cli.add_subcommand("bench", "Time each stage and the whole frame on one depth image");
-  bench_cmd->add_option("depth", bench.depth_png, "16-bit depth PNG")->required();
-  bench_cmd->add_option("--gravity", bench.gravity, "gx,gy,gz in the camera optical frame, pointing down")
-      ->required();
-  bench_cmd->add_option("--intrinsics", bench.intrinsics, "fx,fy,cx,cy in pixels (default: Kinect)");
-  bench_cmd->add_option("--depth-scale", bench.depth_units_per_m, "PNG units per metre (default 5000)");
+  add_frame_options(bench_cmd, bench.frame);
   bench_cmd->add_option("--repeat", bench.repeat, "Timed runs; every figure is their median (default 30)");
-  bench_cmd->add_option("--config", bench.config_path, "TOML config");
 
   travd::app::ScoreOptions score;
   auto* score_cmd = cli.add_subcommand("score", "Score a map against a ground-truth map");

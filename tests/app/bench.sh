@@ -37,21 +37,7 @@ check_bench() {
   fi
 }
 
-# expect NAME STATUS PATTERN -- command...
-expect() {
-  local name=$1 status=$2 pattern=$3
-  shift 4
-  local out got
-  out=$("$@" 2>&1)
-  got=$?
-  if [[ $got -ne $status ]] || ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL $name: exit $got (want $status), output:"
-    sed 's/^/    /' <<<"$out"
-    failures=$((failures + 1))
-  else
-    echo "ok   $name"
-  fi
-}
+source "$(dirname "$0")/expect.sh"
 
 "$sim" --scene catacomb --width 320 --height 240 --frames 1 --out "$work/seq" >/dev/null || exit 1
 sim_png="$work/seq/$(awk '!/^#/ {print $2; exit}' "$work/seq/depth.txt")"

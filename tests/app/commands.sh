@@ -6,22 +6,7 @@ sim=$1 travd=$2 work=$3 config_dir=$4
 rm -rf "$work" && mkdir -p "$work"
 failures=0 passed=0
 
-# expect NAME STATUS PATTERN -- command...: PATTERN must appear in stdout+stderr.
-expect() {
-  local name=$1 status=$2 pattern=$3
-  shift 4
-  local out
-  out=$("$@" 2>&1)
-  local got=$?
-  if [[ $got -ne $status ]] || ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL $name: exit $got (want $status), output:"
-    sed 's/^/    /' <<<"$out"
-    failures=$((failures + 1))
-  else
-    echo "ok   $name"
-    passed=$((passed + 1))
-  fi
-}
+source "$(dirname "$0")/expect.sh"
 
 "$sim" --scene lab --width 160 --height 120 --frames 12 --out "$work/seq" >/dev/null || exit 1
 

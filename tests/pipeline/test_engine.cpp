@@ -42,3 +42,29 @@ TEST_CASE("the engine does not allocate per frame once warm", "[pipeline][alloc]
   { travd::Engine another(travd::EngineConfig{}, frame.intrinsics); }
   CHECK(travd::test::allocation_count() > before);
 }
+
+namespace {
+// Records the steps in the order the engine reports them (travd bench times them so).
+class StepLog final : public travd::FrameStepObserver {
+ public:
+  void step_done(travd::FrameStep step) override { steps.push_back(step); }
+  std::vector<travd::FrameStep> steps;
+};
+}  // namespace
+
+TEST_CASE("label_and_fuse reports grid, rules, labels, fusion once each, in order, and changes nothing",
+          "[pipeline]") {
+  using travd::FrameStep;
+  const auto frame = travd::bench::make_synthetic_frame(320, 240);
+  travd::Engine observed(travd::EngineConfig{}, frame.intrinsics);
+  travd::Engine plain(travd::EngineConfig{}, frame.intrinsics);
+  StepLog log;
+  (void)observed.compute_normals(frame.depth);
+  const travd::FrameStats with = observed.label_and_fuse(frame.camera_to_map, &log);
+  const travd::FrameStats without = plain.process(frame.depth, frame.camera_to_map);
+  CHECK(log.steps == std::vector<FrameStep>{FrameStep::kGrid, FrameStep::kRules, FrameStep::kLabel, FrameStep::kFuse});
+  CHECK(with.valid_points == without.valid_points);
+  CHECK(with.columns == without.columns);
+  CHECK(with.non_traversable_columns == without.non_traversable_columns);
+  CHECK(observed.map().observed_cells() == plain.map().observed_cells());
+}
