@@ -34,20 +34,18 @@ std::vector<double> parse_number_list(const std::string& text, std::size_t n, co
 }
 
 SingleFrame load_single_frame(const FrameOptions& options) {
-  const std::string& gravity = options.gravity;
-  const std::string& intrinsics = options.intrinsics;
-  const std::vector<double> g = parse_number_list(gravity, 3, "--gravity");
+  const std::vector<double> g = parse_number_list(options.gravity, 3, "--gravity");
   const auto camera_to_map = camera_to_map_from_gravity(Eigen::Vector3d(g[0], g[1], g[2]));
   if (!camera_to_map) {
-    throw InputError("--gravity", "'" + gravity + "' is zero or along the optical axis");
+    throw InputError("--gravity", "'" + options.gravity + "' is zero or along the optical axis");
   }
   const Gray16Image png = read_png_gray16(options.depth_png);
   SingleFrame frame;
   frame.gravity_cam = Eigen::Vector3d(g[0], g[1], g[2]);
   frame.camera_to_map = *camera_to_map;
   frame.intrinsics = Intrinsics::kinect_default(png.width_px, png.height_px);
-  if (!intrinsics.empty()) {
-    const std::vector<double> k = parse_number_list(intrinsics, 4, "--intrinsics");
+  if (!options.intrinsics.empty()) {
+    const std::vector<double> k = parse_number_list(options.intrinsics, 4, "--intrinsics");
     if (k[0] <= 0 || k[1] <= 0) throw InputError("--intrinsics", "focal lengths must be positive");
     frame.intrinsics.fx_px = k[0];
     frame.intrinsics.fy_px = k[1];
@@ -66,15 +64,11 @@ int run_label(const LabelOptions& options) {
   const TravdConfig config =
       options.frame.config_path.empty() ? TravdConfig{} : load_config(options.frame.config_path);
   const SingleFrame frame = load_single_frame(options.frame);
-  const DepthImage& depth = frame.depth;
-  const CameraToMap* camera_to_map = &frame.camera_to_map;
-  const Intrinsics& intrinsics = frame.intrinsics;
-
-  Engine engine(engine_config(config), intrinsics);
-  const FrameStats stats = engine.label_only(depth, *camera_to_map);
+  Engine engine(engine_config(config), frame.intrinsics);
+  const FrameStats stats = engine.label_only(frame.depth, frame.camera_to_map);
   std::vector<std::uint8_t> rgb;
-  render_frame_labels(engine, *camera_to_map, rgb);
-  write_png_rgb8(options.out_png, depth.width_px, depth.height_px, rgb.data());
+  render_frame_labels(engine, frame.camera_to_map, rgb);
+  write_png_rgb8(options.out_png, frame.depth.width_px, frame.depth.height_px, rgb.data());
   std::printf("label: %zu points, %zu normals, %zu columns (%zu non-traversable); wrote %s\n", stats.valid_points,
               stats.valid_normals, stats.columns, stats.non_traversable_columns, options.out_png.c_str());
   return 0;
