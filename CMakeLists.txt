@@ -15,6 +15,7 @@ option(TRAVD_BUILD_TESTS "Build the test suite" ON)
 option(TRAVD_BUILD_BENCH "Build the benchmarks" ON)
 
 include(cmake/TravdTarget.cmake)
+include(cmake/TravdVersion.cmake)
 
 # libFuzzer targets (tests/fuzz, README "Fuzzing"): clang, with the sanitizers
 # of TRAVD_SANITIZE.

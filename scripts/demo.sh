@@ -35,7 +35,8 @@ for _ in $(seq 100); do
 done
 sleep 4  # half the drive
 echo "-- travctl status (excerpt)"
-$bin/tools/travctl/travctl --socket out/demo/status.sock status |
+# travctl status exits 1 while the map is degraded (e.g. a dropped frame: overrun).
+{ $bin/tools/travctl/travctl --socket out/demo/status.sock status || [[ $? -eq 1 ]]; } |
   python3 -c 'import json,sys
 d = json.load(sys.stdin)
 print("state:", d["state"], "| frames/s: %.1f" % d["frames"]["rate_hz"], "| published:", d["frames"]["published"],

@@ -118,7 +118,9 @@
  *                                     showed it lives (0 = not reported)
  *   184   4  uint32  liveness_max_age_ms the writer's stated maximum age of
  *                                     heartbeat_ns (0 = not reported)
- *   188   4  uint32  reserved_188     zero
+ *   188   4  uint32  writer_version   the writer's travd version, major << 16 |
+ *                                     minor << 8 | patch (0.1.0 = 0x000100);
+ *                                     0 = not reported (an older writer)
  *   192               end of header
  *
  * Cell, byte by byte:
@@ -207,7 +209,7 @@ typedef struct travd_shm_header {
   uint32_t pose_state;
   uint64_t heartbeat_ns;
   uint32_t liveness_max_age_ms;
-  uint32_t reserved_188;
+  uint32_t writer_version;
 } travd_shm_header;
 
 typedef struct travd_shm_cell {
@@ -258,7 +260,7 @@ TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, writer_pid) == 168, off_write
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, pose_state) == 172, off_pose_state);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, heartbeat_ns) == 176, off_heartbeat_ns);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, liveness_max_age_ms) == 184, off_liveness_max_age_ms);
-TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, reserved_188) == 188, off_reserved_188);
+TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_header, writer_version) == 188, off_writer_version);
 TRAVD_SHM_STATIC_ASSERT(sizeof(travd_shm_header) == TRAVD_SHM_HEADER_SIZE, header_size);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_cell, state) == 0, off_cell_state);
 TRAVD_SHM_STATIC_ASSERT(offsetof(travd_shm_cell, p_non_traversable) == 1, off_cell_probability);

@@ -14,6 +14,7 @@ struct ReplayOptions {
   std::string out_dir;
   std::string config_path;  // empty: built-in defaults
   bool frame_labels = false;
+  std::string frames_out_dir;  // --frames-out: a labels + map picture per frame, empty: none
   bool quiet = false;
   std::size_t max_frames = 0;  // 0: all
   std::string pose = "sequence";  // "sequence" (ground truth / accelerometer) or "icp" (travd's depth odometry)

@@ -7,6 +7,7 @@
 #include "app/commands.hpp"
 #include "config/config.hpp"
 #include "core/error.hpp"
+#include "travd_version.h"
 
 int main(int argc, char** argv) {
   // First of all: a SIGTERM in the first milliseconds of `travd run` (while
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   travd::app::block_daemon_signals();
   CLI::App cli{"travd: which ground in front of the robot is safe to drive on"};
   cli.require_subcommand(1);
+  cli.set_version_flag("--version", std::string("travd ") + TRAVD_VERSION_FULL);
 
   travd::app::RunOptions run;
   auto* run_cmd = cli.add_subcommand("run", "Run the daemon: depth camera -> traversability map on shm, UDP, status");
@@ -32,6 +34,8 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("--out", replay.out_dir, "Output directory for map.yaml, map.pgm, map.png")->required();
   replay_cmd->add_option("--config", replay.config_path, "TOML config (default: built-in defaults)");
   replay_cmd->add_flag("--frame-labels", replay.frame_labels, "Also write each frame's labelled depth image");
+  replay_cmd->add_option("--frames-out", replay.frames_out_dir,
+                         "Write DIR/NNNNNN.png per frame: its labelled depth image beside the map so far");
   replay_cmd->add_option("--max-frames", replay.max_frames, "Stop after this many frames (0: all)");
   replay_cmd->add_flag("--quiet", replay.quiet, "No progress lines");
   replay_cmd

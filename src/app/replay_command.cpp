@@ -15,6 +15,7 @@
 #include "io/png.hpp"
 #include "app/sequence_odometry.hpp"
 #include "app/sequence_replay.hpp"
+#include "app/frame_pictures.hpp"
 #include "pipeline/engine.hpp"
 
 namespace travd::app {
@@ -62,6 +63,8 @@ int run_replay(const ReplayOptions& options) {
   std::filesystem::create_directories(options.out_dir);
   const std::filesystem::path labels_dir = std::filesystem::path(options.out_dir) / "labels";
   if (options.frame_labels) std::filesystem::create_directories(labels_dir);
+  if (!options.frames_out_dir.empty()) std::filesystem::create_directories(options.frames_out_dir);
+  std::vector<std::array<double, 2>> path_m;  // the camera's positions so far, for the pictures
 
   Engine engine(engine_config(config), sequence.intrinsics());
   std::vector<std::uint8_t> rgb;
@@ -70,12 +73,18 @@ int run_replay(const ReplayOptions& options) {
   Progress progress(total, !options.quiet);
   const SequenceReplayResult result =
       replay_sequence(sequence, config, engine, total, [&](std::size_t i, const Engine& e, const CameraToMap& pose) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%06zu.png", i);
         if (options.frame_labels) {
           render_frame_labels(e, pose, rgb);
-          char name[32];
-          std::snprintf(name, sizeof name, "%06zu.png", i);
           write_png_rgb8((labels_dir / name).string(), e.intrinsics().width_px, e.intrinsics().height_px,
                          rgb.data());
+        }
+        path_m.push_back({pose.translation().x(), pose.translation().y()});
+        if (!options.frames_out_dir.empty()) {
+          const RgbImage picture = frame_picture(e, pose, path_m);
+          write_png_rgb8((std::filesystem::path(options.frames_out_dir) / name).string(), picture.width_px,
+                         picture.height_px, picture.rgb.data());
         }
         progress.tick(i + 1);
       },
@@ -90,7 +99,10 @@ int run_replay(const ReplayOptions& options) {
                            ": the camera pose of every fused frame\ntimestamp tx ty tz qx qy qz qw");
 
   const MapRaster raster = rasterize(engine.map());
-  write_map(raster, options.out_dir, "map");
+  MapOverlay overlay;
+  overlay.path_m = std::move(path_m);
+  if (!result.trajectory.empty()) overlay.robot = planar_pose_of(result.trajectory.back().pose);
+  write_map(raster, options.out_dir, "map", overlay);
   std::size_t traversable = 0, non_traversable = 0, unknown = 0;
   for (std::uint8_t s : raster.state) {
     traversable += s == static_cast<std::uint8_t>(CellState::kTraversable);

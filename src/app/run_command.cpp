@@ -11,6 +11,7 @@
 #include "config/config.hpp"
 #include "daemon/daemon.hpp"
 #include "service/sd_notify.hpp"
+#include "travd_version.h"
 
 namespace travd::app {
 namespace {
@@ -78,6 +79,8 @@ int run_daemon(const RunOptions& options) {
   const sigset_t signals = daemon_signals();
   // A controller that closes its end must not kill the daemon.
   signal(SIGPIPE, SIG_IGN);
+  // The first line in the journal says which build is running.
+  std::fprintf(stderr, "travd %s: run --config %s\n", TRAVD_VERSION_FULL, options.config_path.c_str());
 
   // The same validation as `travd check-config` (config.hpp), before anything starts.
   const TravdConfig config = load_daemon_config(options.config_path);

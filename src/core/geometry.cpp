@@ -57,4 +57,9 @@ CameraTilt camera_tilt_from_gravity(const Eigen::Vector3d& gravity_cam) {
   return tilt;
 }
 
+double camera_heading_rad(const Eigen::Matrix3d& camera_to_map_rotation) {
+  const Eigen::Vector3d forward = camera_to_map_rotation.col(2);
+  return std::atan2(forward.y(), forward.x());
+}
+
 }  // namespace travd

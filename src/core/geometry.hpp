@@ -37,4 +37,9 @@ struct CameraTilt {
 };
 CameraTilt camera_tilt_from_gravity(const Eigen::Vector3d& gravity_cam);
 
+// The camera's heading in the map plane (radians from map +x towards +y):
+// its optical axis (camera +z) projected onto the map's x-y. What the
+// pictures' robot arrow points along. 0 for a camera looking straight down.
+double camera_heading_rad(const Eigen::Matrix3d& camera_to_map_rotation);
+
 }  // namespace travd

@@ -21,6 +21,7 @@
 #include "daemon/label_stage.hpp"
 #include "daemon/normals_stage.hpp"
 #include "daemon/pipeline_state.hpp"
+#include "daemon/pose_trail.hpp"
 #include "daemon/status_document.hpp"
 #include "pose/pose_source.hpp"
 #include "rt/thread_placement.hpp"
@@ -122,6 +123,9 @@ struct Daemon::Impl {
   std::int64_t controller_queried_ns = std::numeric_limits<std::int64_t>::min() / 2;
   PublishedSnapshot<nlohmann::json> published_status;
   PublishedSnapshot<CellStateSnapshot> published_cells;
+  // The robot's recent path for the snapshot picture: about 20 m at one
+  // point per 4 cm cell, kept on this thread.
+  PoseTrail trail{512, 0.04};
   std::uint64_t snapshot_sequence = 0;
 };
 
@@ -329,6 +333,7 @@ HousekeepingResult Daemon::housekeeping() {
     d.published_status.publish(std::make_shared<const nlohmann::json>(std::move(doc)));
     if (summary.map_sequence != d.snapshot_sequence) {
       d.snapshot_sequence = summary.map_sequence;
+      d.trail.add(summary.camera_position_m.x(), summary.camera_position_m.y());
       auto cells = std::make_shared<CellStateSnapshot>();
       const double cell_m = d.fuse.map().cell_m();
       cells->width_cells = d.fuse.snapshot_width_cells();
@@ -337,7 +342,14 @@ HousekeepingResult Daemon::housekeeping() {
       cells->extra = {{"cell_m", cell_m},
                       {"origin_x_m", summary.window_min_ix * cell_m},
                       {"origin_y_m", summary.window_min_iy * cell_m},
-                      {"map_sequence", summary.map_sequence}};
+                      {"map_sequence", summary.map_sequence},
+                      {"degraded", degraded_reasons(summary.degraded_bits)},
+                      {"path_m", d.trail.points()}};
+      if (summary.camera_position_m.allFinite()) {
+        cells->extra["robot"] = {{"x_m", summary.camera_position_m.x()},
+                                 {"y_m", summary.camera_position_m.y()},
+                                 {"heading_rad", summary.camera_heading_rad}};
+      }
       d.published_cells.publish(std::move(cells));
     }
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <exception>
 
+#include "core/geometry.hpp"
 #include "fuse/map_window.hpp"
 #include "pipeline/frame_steps.hpp"
 #include "travd/travd_shm.h"
@@ -64,6 +65,7 @@ void FuseStage::fill_summary(std::int64_t now_ns, std::int64_t capture_ns, std::
   out.publish_time_ns = now_ns;
   out.degraded_bits = bits;
   out.camera_position_m = last_camera_position_m_;
+  out.camera_heading_rad = camera_heading_rad(last_camera_orientation_.toRotationMatrix());
   if (udp_sender_) out.udp = udp_sender_->counters();
   if (now_ns - last_snapshot_ns_ >= kSnapshotPeriodNs) {
     // The cell states for `travctl snapshot`, at a few Hz: a pass over the

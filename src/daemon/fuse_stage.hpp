@@ -51,6 +51,7 @@ struct MapSummary {
   std::int64_t publish_time_ns = 0;
   std::uint32_t degraded_bits = 0;
   Eigen::Vector3d camera_position_m = Eigen::Vector3d::Zero();
+  double camera_heading_rad = 0.0;  // core/geometry.hpp camera_heading_rad(), for the pictures
   std::int32_t window_min_ix = 0;
   std::int32_t window_min_iy = 0;
   std::vector<std::uint8_t> states;  // snapshot window, row 0 = lowest y; sized at start

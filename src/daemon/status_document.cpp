@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "travd/travd_shm.h"
+#include "travd_version.h"
 
 namespace travd::daemon {
 namespace {
@@ -238,6 +239,7 @@ std::string gravity_origin_name(GravityOrigin origin, const char* source_name) {
 
 nlohmann::json build_status(const StatusInputs& in) {
   nlohmann::json doc;
+  doc["version"] = TRAVD_VERSION_FULL;
   doc["uptime_s"] = in.uptime_s;
   doc["state"] = in.state;
   const std::uint32_t bits = in.pipeline.published_degraded_bits.load(std::memory_order_relaxed);

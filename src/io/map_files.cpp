@@ -98,39 +98,6 @@ void write_text_file(const std::string& path, const std::string& content) {
   if (!out) throw InputError(path, "write failed");
 }
 
-// Each cell becomes a square of pixels_per_cell^2 pixels (nearest neighbour,
-// so cell borders stay sharp): one line is drawn, then repeated.
-void render_rgb(const MapRaster& raster, int pixels_per_cell, std::vector<std::uint8_t>& rgb) {
-  // Fig. 2 of the paper: green traversable, red non-traversable, yellow unknown;
-  // dark grey marks cells never seen.
-  static constexpr std::array<std::uint8_t, 3> kTraversableRgb{40, 170, 40};
-  static constexpr std::array<std::uint8_t, 3> kNonTraversableRgb{210, 30, 30};
-  static constexpr std::array<std::uint8_t, 3> kUnknownRgb{235, 215, 40};
-  static constexpr std::array<std::uint8_t, 3> kUnobservedRgb{60, 60, 60};
-  const auto scale = static_cast<std::size_t>(pixels_per_cell);
-  const std::size_t row_bytes = static_cast<std::size_t>(raster.width_px) * scale * 3;
-  rgb.resize(row_bytes * static_cast<std::size_t>(raster.height_px) * scale);
-  auto out = rgb.begin();
-  for (int row = 0; row < raster.height_px; ++row) {
-    const auto first_line = out;
-    for (int column = 0; column < raster.width_px; ++column) {
-      const std::size_t i = raster.index(column, row);
-      const CellState state = raster.state.empty() ? state_from_value(raster.cells[i])
-                                                   : static_cast<CellState>(raster.state[i]);
-      const std::array<std::uint8_t, 3>* colour = &kUnknownRgb;
-      switch (state) {
-        case CellState::kTraversable: colour = &kTraversableRgb; break;
-        case CellState::kNonTraversable: colour = &kNonTraversableRgb; break;
-        case CellState::kUnobserved: colour = &kUnobservedRgb; break;
-        case CellState::kUnknown: break;
-      }
-      for (std::size_t k = 0; k < scale; ++k) out = std::copy(colour->begin(), colour->end(), out);
-    }
-    const auto end_of_line = first_line + static_cast<std::ptrdiff_t>(row_bytes);
-    for (std::size_t k = 1; k < scale; ++k) out = std::copy(first_line, end_of_line, out);
-  }
-}
-
 // ---------------------------------------------------------------- YAML subset
 
 std::string_view trim(std::string_view s) {
@@ -365,7 +332,28 @@ MapRaster rasterize(const TraversabilityMap& map, int margin_cells) {
   return raster;
 }
 
-void write_map(const MapRaster& raster, const std::string& out_dir, const std::string& basename) {
+MapPicture map_picture_of(const MapRaster& raster, const MapOverlay& overlay) {
+  check_raster(raster);
+  MapPicture picture;
+  picture.width_cells = raster.width_px;
+  picture.height_cells = raster.height_px;
+  picture.top_row_first = true;
+  picture.cell_m = raster.resolution_m;
+  picture.origin_x_m = raster.origin_x_m;
+  picture.origin_y_m = raster.origin_y_m;
+  picture.states = raster.state;
+  if (picture.states.empty()) {
+    picture.states.reserve(raster.cells.size());
+    for (const std::uint8_t value : raster.cells) picture.states.push_back(static_cast<std::uint8_t>(state_from_value(value)));
+  }
+  picture.robot = overlay.robot;
+  picture.path_m = overlay.path_m;
+  picture.degraded_reasons = overlay.degraded_reasons;
+  return picture;
+}
+
+void write_map(const MapRaster& raster, const std::string& out_dir, const std::string& basename,
+               const MapOverlay& overlay) {
   check_raster(raster);
   if (basename.empty() || basename.find('/') != std::string::npos) {
     throw std::invalid_argument("write_map: basename '" + basename + "' must be a plain file name");
@@ -385,11 +373,9 @@ void write_map(const MapRaster& raster, const std::string& out_dir, const std::s
   });
 
   const fs::path png_path = dir / (basename + ".png");
-  const int pixels_per_cell = map_png_pixels_per_cell(raster.width_px, raster.height_px);
-  std::vector<std::uint8_t> rgb;
-  render_rgb(raster, pixels_per_cell, rgb);
+  const RgbImage picture = render_map_picture(map_picture_of(raster, overlay));
   write_atomically(png_path, [&](const std::string& path) {
-    write_png_rgb8(path, raster.width_px * pixels_per_cell, raster.height_px * pixels_per_cell, rgb.data());
+    write_png_rgb8(path, picture.width_px, picture.height_px, picture.rgb.data());
   });
 
   // Last, so a reader that finds the YAML also finds the image it names.

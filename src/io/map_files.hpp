@@ -9,12 +9,14 @@
 //                  origin: [x, y, 0.0], negate: 0, occupied_thresh: 0.65,
 //                  free_thresh: 0.196
 //   basename.pgm   binary P5, maxval 255, one byte per cell (see MapRaster)
-//   basename.png   RGB rendering for people, in the paper's Fig. 2 colours:
-//                  green traversable, red non-traversable, yellow unknown,
-//                  dark grey unobserved. Each cell is a square of
-//                  map_png_pixels_per_cell() pixels (nearest neighbour), as
-//                  one pixel per 4 cm cell is too small to look at; the
-//                  PGM + YAML pair is the machine-readable map.
+//   basename.png   the picture for people (io/map_picture.hpp): the cells
+//                  in the paper's Fig. 2 colours, green traversable, red
+//                  non-traversable, yellow unknown, dark grey unobserved,
+//                  each a square of map_png_pixels_per_cell() pixels
+//                  (nearest neighbour), as one pixel per 4 cm cell is too
+//                  small to look at; the overlay's robot, path and degraded
+//                  banner; a legend and scale bar below. The PGM + YAML pair
+//                  is the machine-readable map.
 //
 // Contract: every file problem (cannot create, cannot write, malformed YAML,
 // malformed PGM) throws InputError naming the file (and the line, for YAML).
@@ -22,11 +24,14 @@
 // (std::invalid_argument).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fuse/traversability_map.hpp"
+#include "io/map_picture.hpp"
 
 namespace travd {
 
@@ -73,8 +78,19 @@ inline constexpr int kMapPngMinLongSidePx = 800;
 inline constexpr int kMapPngMaxPixelsPerCell = 8;
 [[nodiscard]] int map_png_pixels_per_cell(int width_cells, int height_cells);
 
+// What basename.png draws over the cells (map frame, metres).
+struct MapOverlay {
+  std::optional<PlanarPose> robot;
+  std::vector<std::array<double, 2>> path_m;  // oldest first
+  std::vector<std::string> degraded_reasons;
+};
+
+// The raster with an overlay, as io/map_picture.hpp draws it.
+[[nodiscard]] MapPicture map_picture_of(const MapRaster& raster, const MapOverlay& overlay = {});
+
 // Writes basename.{yaml,pgm,png} into out_dir, creating it when missing.
-void write_map(const MapRaster& raster, const std::string& out_dir, const std::string& basename = "map");
+void write_map(const MapRaster& raster, const std::string& out_dir, const std::string& basename = "map",
+               const MapOverlay& overlay = {});
 
 // Reads a map_server YAML (the subset write_map produces: "key: value" lines,
 // '#' comments; mode may be omitted and then means trinary) and the PGM it

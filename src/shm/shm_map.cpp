@@ -13,6 +13,7 @@
 #include "fuse/cell_summary.hpp"
 #include "fuse/map_window.hpp"
 #include "travd/travd_shm.h"
+#include "travd_version.h"
 
 namespace travd {
 namespace {
@@ -63,6 +64,7 @@ travd_shm_header fixed_header(std::size_t size_bytes, int width_cells, int heigh
   header.width_cells = static_cast<std::uint32_t>(width_cells);
   header.height_cells = static_cast<std::uint32_t>(height_cells);
   header.writer_pid = static_cast<std::uint32_t>(getpid());
+  header.writer_version = TRAVD_VERSION_WORD;
   header.liveness_max_age_ms = TRAVD_SHM_LIVENESS_MAX_AGE_MS;
   return header;
 }

@@ -4,3 +4,15 @@ add_test(NAME app_commands_good_and_bad_input
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/commands.sh $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd>
                  ${CMAKE_CURRENT_BINARY_DIR}/work ${PROJECT_SOURCE_DIR}/config)
 set_tests_properties(app_commands_good_and_bad_input PROPERTIES LABELS replay TIMEOUT 600)
+
+# One version everywhere: the tools' --version and the daemon's first log line.
+add_test(NAME app_version_everywhere
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version.sh $<TARGET_FILE:travd> $<TARGET_FILE:travctl>
+                 $<TARGET_FILE:travd-shm-read> ${PROJECT_VERSION} ${CMAKE_CURRENT_BINARY_DIR}/version_work)
+set_tests_properties(app_version_everywhere PROPERTIES LABELS unit TIMEOUT 60)
+
+# replay --frames-out and the final map.png, read back pixel by pixel.
+travd_test(frames_out SOURCES test_frames_out.cpp DEPS travd_io LABELS replay)
+target_compile_definitions(test_frames_out PRIVATE TRAVD_TEST_TRAVD="$<TARGET_FILE:travd>"
+                                                   TRAVD_TEST_SIM="$<TARGET_FILE:travd-sim>")
+add_dependencies(test_frames_out travd travd-sim)

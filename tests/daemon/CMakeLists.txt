@@ -42,3 +42,6 @@ add_dependencies(test_daemon_signals travd travd-sim daemon_shm_probe travd-shm-
 
 # The pipeline in-process (lead's): allocations, drops, staleness, stop, progress.
 travd_test(daemon_pipeline SOURCES test_pipeline.cpp test_gravity_choice.cpp DEPS travd_daemon)
+
+# The snapshot's path ring (kept on the daemon's main thread).
+travd_test(pose_trail SOURCES test_pose_trail.cpp DEPS travd_core LABELS unit)

@@ -241,6 +241,18 @@ TEST_CASE("travd run on a replay: ready after the first map, shm and UDP agree, 
   CHECK(states_valid);
   CHECK(snapshot_counts[2] > 0);  // traversable floor
   CHECK(snapshot_counts[3] > 0);  // steps
+  // What the picture draws over the cells: the robot inside the window, the
+  // path it drove (the replay moves), the degraded reasons of the map.
+  const nlohmann::json& robot = member(*snapshot, "robot");
+  REQUIRE(member(robot, "x_m").is_number());
+  REQUIRE(member(robot, "heading_rad").is_number());
+  const double cell_m = member(*snapshot, "cell_m").get<double>();
+  const double robot_column = (robot.at("x_m").get<double>() - member(*snapshot, "origin_x_m").get<double>()) / cell_m;
+  CHECK(robot_column > 0.0);
+  CHECK(robot_column < static_cast<double>(width));
+  CHECK(member(*snapshot, "path_m").is_array());
+  CHECK(member(*snapshot, "path_m").size() >= 2);
+  CHECK(member(*snapshot, "degraded").is_array());
 
   const auto config_reply = status_request(config.status_socket, R"({"cmd":"config"})", error);
   INFO("config request: " << error);

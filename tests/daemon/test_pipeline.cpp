@@ -28,6 +28,7 @@
 #include "config/config.hpp"
 #include "daemon/daemon.hpp"
 #include "daemon/depth_source.hpp"
+#include "travd_version.h"
 #include "support/counting_allocator.hpp"
 #include "travd/travd_shm.h"
 
@@ -354,6 +355,9 @@ TEST_CASE("pipeline: stale input is republished as degraded; stop freezes the sh
   CHECK(later.count_non_traversable > 0);  // the box
   const nlohmann::json status = daemon.status();
   CHECK(status["degraded"]["reasons"].dump().find("input_stale") != std::string::npos);
+  // Which build wrote this: the status document and the shm header say it.
+  CHECK(status["version"] == TRAVD_VERSION_FULL);
+  CHECK(later.writer_version == TRAVD_VERSION_WORD);
 
   const auto t0 = std::chrono::steady_clock::now();
   daemon.stop();

@@ -101,10 +101,16 @@ TEST_CASE("write_map writes the map_server YAML, a P5 PGM and a coloured PNG", "
                                      static_cast<char>(254), 0};
   CHECK(travd::test::read_file(out_dir + "/run1.pgm") == expected_pgm);
 
-  // 3 x 2 cells: 800 / 3 rounds up to 267 pixels per cell, capped at 8.
+  // 3 x 2 cells: 800 / 3 rounds up to 267 pixels per cell, capped at 8. The
+  // cells fill the top-left 24 x 16 pixels (no banner: nothing degraded);
+  // the legend below makes the picture wider and taller (io/map_picture.hpp).
   const Rgb png = read_rgb_png(out_dir + "/run1.png");
-  REQUIRE(png.width == 24);
-  REQUIRE(png.height == 16);
+  const travd::MapPictureLayout layout = travd::layout_map_picture(travd::map_picture_of(sample_raster()));
+  REQUIRE(png.width == layout.width_px);
+  REQUIRE(png.height == layout.height_px);
+  REQUIRE(layout.map_y_px == 0);
+  REQUIRE(layout.legend_y_px == 16);
+  REQUIRE(png.width > 24);
   const auto traversable = pixel(png, 0, 0);
   const auto non_traversable = pixel(png, 8, 0);
   const auto unknown = pixel(png, 16, 0);
@@ -118,8 +124,8 @@ TEST_CASE("write_map writes the map_server YAML, a P5 PGM and a coloured PNG", "
   const std::array<std::array<std::array<int, 3>, 3>, 2> cell_colour{
       {{traversable, non_traversable, unknown}, {unobserved, traversable, non_traversable}}};
   std::size_t wrong_pixels = 0;
-  for (int y = 0; y < png.height; ++y) {
-    for (int x = 0; x < png.width; ++x) {
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 24; ++x) {
       if (pixel(png, x, y) != cell_colour[static_cast<std::size_t>(y / 8)][static_cast<std::size_t>(x / 8)]) {
         ++wrong_pixels;
       }
@@ -155,7 +161,7 @@ TEST_CASE("map.png has whole pixels per cell, a long side of 800 px or more, at 
   travd::write_map(r, tmp.path().string(), "wide");
   const Rgb png = read_rgb_png(tmp.file("wide.png"));
   CHECK(png.width == 900);
-  CHECK(png.height == 6);
+  CHECK(png.height > 6);  // the legend strip below the cells
   CHECK(pixel(png, 894, 5) == pixel(png, 899, 0));
   CHECK(pixel(png, 894, 5) != pixel(png, 893, 5));  // the last cell starts at x = 149 * 6
   const MapRaster back = travd::read_map(tmp.file("wide.yaml"));

@@ -17,6 +17,7 @@
 #include "core/error.hpp"
 #include "shm/shm_map.hpp"
 #include "shm_test_support.hpp"
+#include "travd_version.h"
 
 using travd::CellState;
 using travd::InputError;
@@ -52,6 +53,12 @@ TEST_CASE("a new segment holds an empty, valid window before the first map", "[s
   CHECK(h.height_cells == 3);
   CHECK(h.count_unobserved == 15);
   CHECK(h.writer_pid == static_cast<std::uint32_t>(getpid()));
+  // The writer states its version in the word that was reserved_188:
+  // major << 16 | minor << 8 | patch of the project version.
+  CHECK(h.writer_version == TRAVD_VERSION_WORD);
+  CHECK(std::to_string(h.writer_version >> 16) + "." + std::to_string((h.writer_version >> 8) & 0xffu) + "." +
+            std::to_string(h.writer_version & 0xffu) ==
+        TRAVD_VERSION_STRING);
   CHECK(h.sequence % 2 == 0);
   CHECK(reader.cell(4, 2).state == TRAVD_SHM_STATE_UNOBSERVED);
   CHECK(reader.cell(4, 2).height_mm == TRAVD_SHM_HEIGHT_NONE);

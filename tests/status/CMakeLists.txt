@@ -1,6 +1,6 @@
 travd_test(status SOURCES test_status_server.cpp DEPS travd_status LABELS unit)
 if(TARGET travctl)
-  travd_test(travctl SOURCES test_travctl.cpp DEPS travd_status LABELS unit)
+  travd_test(travctl SOURCES test_travctl.cpp DEPS travd_status travd_io LABELS unit)
   target_compile_definitions(test_travctl PRIVATE TRAVCTL_PATH="$<TARGET_FILE:travctl>")
   add_dependencies(test_travctl travctl)
 endif()

@@ -2,140 +2,42 @@
 // src/status/status_server.hpp) and prints the answer.
 //   travctl [--socket PATH] status              pretty-printed status document
 //   travctl [--socket PATH] gravity             the gravity in use, readable
-//   travctl [--socket PATH] watch [--period-ms N]   one compact line per update
+//   travctl [--socket PATH] watch [--period-ms N] [--count N]
+//                                               live dashboard (80 x 24, redrawn in place)
+//   travctl [--socket PATH] watch --json [--period-ms N]   one status line per update
 //   travctl [--socket PATH] config              the daemon's effective config
-//   travctl [--socket PATH] snapshot map.png    the current map window as a PNG
-// Exit codes: 0 ok, 1 daemon unreachable or it answered with an error, 2 usage.
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
+//   travctl [--socket PATH] snapshot map.png    the current map window as a picture
+//   travctl --version
+// Exit codes: 0 ok (status / watch: the daemon is running and not degraded),
+// 1 degraded or not running (status / watch), 2 cannot connect or no valid
+// answer, 3 usage.
+#include <signal.h>
+#include <time.h>
 
-#include <array>
-#include <cerrno>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
+#include <optional>
 #include <string>
-#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "io/map_files.hpp"
+#include "connection.hpp"
+#include "dashboard.hpp"
 #include "io/png.hpp"
-#include "status/status_server.hpp"
+#include "snapshot_picture.hpp"
+#include "travd_version.h"
 
 namespace {
 
-class Connection {
- public:
-  explicit Connection(const std::string& path) : path_(path) {
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    if (path.empty() || path.size() >= sizeof(address.sun_path)) fail("socket path too long");
-    std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
-    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) fail(std::strerror(errno));
-    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
-      fail(std::string(std::strerror(errno)) + " (is travd running?)");
-    }
-  }
-  ~Connection() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
+using travctl::Connection;
 
-  void send_line(const nlohmann::json& request) {
-    const std::string line = request.dump() + "\n";
-    std::size_t sent = 0;
-    while (sent < line.size()) {
-      const ssize_t n = ::send(fd_, line.data() + sent, line.size() - sent, MSG_NOSIGNAL);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        fail(std::string("send: ") + std::strerror(errno));
-      }
-      sent += static_cast<std::size_t>(n);
-    }
-  }
+constexpr int kExitHealthy = 0, kExitDegraded = 1, kExitUnreachable = 2, kExitUsage = 3;
 
-  // One reply line parsed; throws when the daemon closes or sends garbage.
-  nlohmann::json read_reply() {
-    for (;;) {
-      const std::size_t newline = buffer_.find('\n');
-      if (newline != std::string::npos) {
-        const std::string line = buffer_.substr(0, newline);
-        buffer_.erase(0, newline + 1);
-        nlohmann::json reply = nlohmann::json::parse(line, nullptr, false);
-        if (reply.is_discarded()) fail("daemon sent invalid JSON");
-        return reply;
-      }
-      std::array<char, 65536> chunk{};
-      const ssize_t n = ::read(fd_, chunk.data(), chunk.size());
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) fail("connection closed by daemon");
-      buffer_.append(chunk.data(), static_cast<std::size_t>(n));
-    }
-  }
-
- private:
-  [[noreturn]] void fail(const std::string& why) const {
-    throw std::runtime_error("travd status socket " + path_ + ": " + why);
-  }
-  std::string path_;
-  int fd_ = -1;
-  std::string buffer_;
-};
-
-// Throws when the reply is an error object, so every command reports it alike.
-nlohmann::json checked(nlohmann::json reply) {
-  if (reply.is_object() && reply.contains("error")) {
-    throw std::runtime_error("travd answered: " + reply["error"].dump());
-  }
-  return reply;
-}
-
-void write_snapshot_png(const nlohmann::json& reply, const std::string& png_path) {
-  if (!reply.contains("width") || !reply.contains("height") || !reply.contains("cells") ||
-      !reply["width"].is_number_integer() || !reply["height"].is_number_integer() || !reply["cells"].is_string()) {
-    throw std::runtime_error("snapshot reply lacks width/height/cells");
-  }
-  const int width = reply["width"].get<int>();
-  const int height = reply["height"].get<int>();
-  const auto cells = travd::decode_base64(reply["cells"].get<std::string>());
-  if (width <= 0 || height <= 0 || !cells ||
-      cells->size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
-    throw std::runtime_error("snapshot reply has a bad size or bad base64");
-  }
-  // Same colours as travd's map.png (src/io/map_files.cpp): green traversable,
-  // red non-traversable, yellow unknown, dark grey never observed.
-  static constexpr std::array<std::array<std::uint8_t, 3>, 4> kColours{{
-      {60, 60, 60},     // 0 unobserved
-      {235, 215, 40},   // 1 unknown
-      {40, 170, 40},    // 2 traversable
-      {210, 30, 30},    // 3 non-traversable
-  }};
-  // Each cell a square of pixels, as travd's map.png, so a 200 x 200 window
-  // is a picture one can read rather than a thumbnail.
-  const int scale = travd::map_png_pixels_per_cell(width, height);
-  const int image_width = width * scale;
-  const int image_height = height * scale;
-  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(image_width) * static_cast<std::size_t>(image_height) * 3);
-  for (int y = 0; y < image_height; ++y) {
-    // Snapshot row 0 is the lowest y; image row 0 is the top.
-    const auto source_row = static_cast<std::size_t>(height - 1 - y / scale);
-    for (int x = 0; x < image_width; ++x) {
-      const std::size_t source = source_row * static_cast<std::size_t>(width) + static_cast<std::size_t>(x / scale);
-      const std::size_t target =
-          static_cast<std::size_t>(y) * static_cast<std::size_t>(image_width) + static_cast<std::size_t>(x);
-      const std::uint8_t state = (*cells)[source];
-      const auto& colour = kColours[state < kColours.size() ? state : 1];
-      std::copy(colour.begin(), colour.end(), rgb.begin() + static_cast<std::ptrdiff_t>(3 * target));
-    }
-  }
-  travd::write_png_rgb8(png_path, image_width, image_height, rgb.data());
-}
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted.store(true); }
 
 std::string number_or_dash(const nlohmann::json& value, const char* format) {
   if (!value.is_number()) return "-";
@@ -173,46 +75,106 @@ void print_gravity(const nlohmann::json& status) {
             << " frames refused)\n";
 }
 
+void write_snapshot_png(const nlohmann::json& reply, const std::string& png_path) {
+  const travd::RgbImage image = travd::render_map_picture(travctl::picture_from_snapshot(reply));
+  travd::write_png_rgb8(png_path, image.width_px, image.height_px, image.rgb.data());
+}
+
+// Sleeps period_ms unless interrupted.
+void pause_ms(int period_ms) {
+  timespec remaining{period_ms / 1000, static_cast<long>(period_ms % 1000) * 1'000'000L};
+  while (!g_interrupted.load() && nanosleep(&remaining, &remaining) != 0) {
+  }
+}
+
+// The dashboard, redrawn in place every period until Ctrl-C (or count frames).
+int watch_dashboard(Connection& connection, int period_ms, int count) {
+  std::fputs("\x1b[2J\x1b[?25l", stdout);  // clear once, hide the cursor while drawing
+  int code = kExitHealthy;
+  for (int frame = 0; (count == 0 || frame < count) && !g_interrupted.load(); ++frame) {
+    const nlohmann::json status = connection.ask({{"cmd", "status"}});
+    // No snapshot yet (a daemon still starting answers with an error): no map.
+    const nlohmann::json reply = connection.ask({{"cmd", "snapshot"}}, true);
+    std::optional<travd::MapPicture> map;
+    if (!reply.contains("error")) map = travctl::picture_from_snapshot(reply);
+    std::string screen = "\x1b[H";
+    const auto lines = travctl::dashboard_lines(status, map, period_ms);
+    for (std::size_t i = 0; i < lines.size(); ++i) screen += lines[i] + "\x1b[K" + (i + 1 < lines.size() ? "\n" : "");
+    screen += "\x1b[J";
+    std::fputs(screen.c_str(), stdout);
+    std::fflush(stdout);
+    code = travctl::healthy(status) ? kExitHealthy : kExitDegraded;
+    if (count == 0 || frame + 1 < count) pause_ms(period_ms);
+  }
+  std::fputs("\x1b[?25h\n", stdout);
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"travctl: query a running travd over its status socket"};
+  app.set_version_flag("--version", std::string("travctl ") + TRAVD_VERSION_FULL);
   std::string socket_path = "/run/travd/status.sock";
   app.add_option("--socket", socket_path, "status socket path")->capture_default_str();
   app.require_subcommand(1);
-  auto* status = app.add_subcommand("status", "print the status document");
+  app.footer("Exit codes: 0 ok / healthy, 1 degraded or not running (status, watch), 2 cannot connect, 3 usage.");
+  auto* status = app.add_subcommand("status", "print the status document (exit 1 when degraded)");
   auto* gravity = app.add_subcommand("gravity", "print the gravity in use and the camera attitude it implies");
   auto* config = app.add_subcommand("config", "print the daemon's effective configuration");
-  auto* watch = app.add_subcommand("watch", "print the status document periodically (one line each)");
+  auto* watch = app.add_subcommand("watch", "live dashboard (80x24, redrawn in place); --json: the status stream");
   int period_ms = 1000;
-  watch->add_option("--period-ms", period_ms, "update period")->capture_default_str()->check(CLI::Range(1, 60000));
-  auto* snapshot = app.add_subcommand("snapshot", "write the current map window as a PNG");
+  int count = 0;
+  bool json = false;
+  watch->add_option("--period-ms", period_ms, "refresh period")->capture_default_str()->check(CLI::Range(10, 60000));
+  watch->add_option("--count", count, "stop after this many updates (0: until Ctrl-C)")->check(CLI::Range(0, 1000000));
+  watch->add_flag("--json", json, "one compact status document per line, as the daemon streams it");
+  auto* snapshot = app.add_subcommand("snapshot", "write the current map window as a PNG picture");
   std::string png_path;
   snapshot->add_option("png", png_path, "output PNG path")->required();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kExitUsage;
+  }
 
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
   try {
     Connection connection(socket_path);
     if (status->parsed()) {
-      connection.send_line({{"cmd", "status"}});
-      std::cout << checked(connection.read_reply()).dump(2) << "\n";
-    } else if (gravity->parsed()) {
-      connection.send_line({{"cmd", "status"}});
-      print_gravity(checked(connection.read_reply()));
-    } else if (config->parsed()) {
-      connection.send_line({{"cmd", "config"}});
-      const nlohmann::json reply = checked(connection.read_reply());
-      std::cout << reply.value("config", std::string()) << "\n";
-    } else if (watch->parsed()) {
-      connection.send_line({{"cmd", "watch"}, {"period_ms", period_ms}});
-      for (;;) std::cout << checked(connection.read_reply()).dump() << std::endl;
-    } else if (snapshot->parsed()) {
-      connection.send_line({{"cmd", "snapshot"}});
-      write_snapshot_png(checked(connection.read_reply()), png_path);
+      const nlohmann::json document = connection.ask({{"cmd", "status"}});
+      std::cout << document.dump(2) << "\n";
+      return travctl::healthy(document) ? kExitHealthy : kExitDegraded;
     }
+    if (gravity->parsed()) {
+      print_gravity(connection.ask({{"cmd", "status"}}));
+    } else if (config->parsed()) {
+      std::cout << connection.ask({{"cmd", "config"}}).value("config", std::string()) << "\n";
+    } else if (watch->parsed() && json) {
+      connection.send_line({{"cmd", "watch"}, {"period_ms", period_ms}});
+      int code = kExitHealthy;
+      for (int n = 0; (count == 0 || n < count) && !g_interrupted.load(); ++n) {
+        const nlohmann::json document = connection.read_reply();
+        std::cout << document.dump() << std::endl;
+        code = travctl::healthy(document) ? kExitHealthy : kExitDegraded;
+      }
+      return code;
+    } else if (watch->parsed()) {
+      return watch_dashboard(connection, period_ms, count);
+    } else if (snapshot->parsed()) {
+      write_snapshot_png(connection.ask({{"cmd", "snapshot"}}), png_path);
+    }
+  } catch (const travctl::Unreachable& e) {
+    std::cerr << "travctl: " << e.what() << "\n";
+    return kExitUnreachable;
   } catch (const std::exception& e) {
     std::cerr << "travctl: " << e.what() << "\n";
-    return 1;
+    return kExitUnreachable;
   }
-  return 0;
+  return kExitHealthy;
 }

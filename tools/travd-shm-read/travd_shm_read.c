@@ -37,6 +37,7 @@
 #include <unistd.h>
 
 #include "travd/travd_shm.h"
+#include "travd_version.h"
 
 typedef struct segment {
   const void* base;
@@ -186,6 +187,12 @@ static void print_header(const void* copy) {
   printf("capture_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->capture_time_ns, age_ms(h->capture_time_ns));
   printf("publish_time_ns  %llu (age %.1f ms)\n", (unsigned long long)h->publish_time_ns, age_ms(h->publish_time_ns));
   printf("writer_pid       %u\n", h->writer_pid);
+  if (h->writer_version == 0u) {
+    printf("writer_version   not reported (older writer)\n");
+  } else {
+    printf("writer_version   %u.%u.%u\n", h->writer_version >> 16, (h->writer_version >> 8) & 0xffu,
+           h->writer_version & 0xffu);
+  }
   printf("pose_state       0x%08x (source %s, %s, reason %s, weak axes 0x%02x)\n", h->pose_state,
          travd_pose_source_name(TRAVD_POSE_STATE_SOURCE(h->pose_state)),
          travd_pose_status_name(TRAVD_POSE_STATE_STATUS(h->pose_state)),
@@ -241,7 +248,7 @@ static void print_ascii(const void* copy) {
 }
 
 static int usage(void) {
-  fprintf(stderr, "usage: travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N]\n");
+  fprintf(stderr, "usage: travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N] | --version\n");
   return 2;
 }
 
@@ -251,6 +258,10 @@ int main(int argc, char** argv) {
   long interval_ms = 500;
   segment seg;
   for (i = 1; i < argc; ++i) {
+    if (strcmp(argv[i], "--version") == 0) {
+      printf("travd-shm-read %s\n", TRAVD_VERSION_FULL);
+      return 0;
+    }
     if (strcmp(argv[i], "--once") == 0) {
       watch = 0;
     } else if (strcmp(argv[i], "--watch") == 0) {
