@@ -1,8 +1,6 @@
 // `travd replay --frames-out DIR`: one picture per fused frame, the labelled
 // depth image (the same pixels --frame-labels writes) beside the map so far;
 // and the final map.png's robot and path. Runs the built travd and travd-sim.
-#include <png.h>
-
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -11,22 +9,11 @@
 #include <string>
 
 #include "io/map_picture.hpp"
+#include "support/png_read.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 
-travd::RgbImage read_png(const fs::path& path) {
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()) != 0);
-  image.format = PNG_FORMAT_RGB;
-  travd::RgbImage out;
-  out.width_px = static_cast<int>(image.width);
-  out.height_px = static_cast<int>(image.height);
-  out.rgb.resize(PNG_IMAGE_SIZE(image));
-  REQUIRE(png_image_finish_read(&image, nullptr, out.rgb.data(), 0, nullptr) != 0);
-  return out;
-}
 
 std::set<travd::Rgb8> colours(const travd::RgbImage& image, int x0, int x1) {
   std::set<travd::Rgb8> out;
@@ -67,8 +54,8 @@ TEST_CASE("replay --frames-out writes a labels + map picture per frame", "[app][
     char name[32];
     std::snprintf(name, sizeof name, "%06d.png", i);
     INFO(name);
-    const travd::RgbImage frame = read_png(dir / "frames" / name);
-    const travd::RgbImage labels = read_png(dir / "out" / "labels" / name);
+    const travd::RgbImage frame = travd::test::read_rgb_png(dir / "frames" / name);
+    const travd::RgbImage labels = travd::test::read_rgb_png(dir / "out" / "labels" / name);
     REQUIRE(labels.width_px == 160);
     REQUIRE(labels.height_px == 120);
     CHECK(frame.width_px == 160 + layout.width_px);
@@ -87,7 +74,7 @@ TEST_CASE("replay --frames-out writes a labels + map picture per frame", "[app][
     if (i > 0) CHECK(map.count(travd::kPathRgb) == 1);  // a path needs two positions
   }
 
-  const travd::RgbImage final_map = read_png(dir / "out" / "map.png");
+  const travd::RgbImage final_map = travd::test::read_rgb_png(dir / "out" / "map.png");
   const std::set<travd::Rgb8> final_colours = colours(final_map, 0, final_map.width_px);
   CHECK(final_colours.count(travd::kRobotRgb) == 1);
   CHECK(final_colours.count(travd::kPathRgb) == 1);

@@ -1,6 +1,4 @@
 // Runs the built travctl binary (path from TRAVCTL_PATH) against a server in this process.
-#include <png.h>
-
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <regex>
@@ -15,6 +13,7 @@
 #include <sys/wait.h>
 
 #include "io/map_picture.hpp"
+#include "support/png_read.hpp"
 #include "status/status_server.hpp"
 
 namespace {
@@ -34,18 +33,6 @@ Run run(const std::string& arguments, const fs::path& dir, const std::string& pr
           std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>())};
 }
 
-travd::RgbImage read_png(const fs::path& path) {
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()) != 0);
-  image.format = PNG_FORMAT_RGB;
-  travd::RgbImage out;
-  out.width_px = static_cast<int>(image.width);
-  out.height_px = static_cast<int>(image.height);
-  out.rgb.resize(PNG_IMAGE_SIZE(image));
-  REQUIRE(png_image_finish_read(&image, nullptr, out.rgb.data(), 0, nullptr) != 0);
-  return out;
-}
 
 // The terminal's view of the dashboard: escape sequences take no columns,
 // a UTF-8 character takes one.
@@ -71,6 +58,13 @@ std::vector<std::string> split(const std::string& text, const std::string& separ
   }
   parts.push_back(text.substr(start));
   return parts;
+}
+
+fs::path fresh_directory() {
+  std::random_device random;
+  const fs::path dir = fs::temp_directory_path() / ("travctl_" + std::to_string(random()));
+  fs::create_directories(dir);
+  return dir;
 }
 
 // A status socket that answers like a running daemon, degraded or not.
@@ -131,9 +125,7 @@ struct FakeDaemon {
 }  // namespace
 
 TEST_CASE("travctl status and gravity; exit 0 healthy, 1 degraded, 2 unreachable", "[status][travctl]") {
-  std::random_device random;
-  const fs::path dir = fs::temp_directory_path() / ("travctl_" + std::to_string(random()));
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory();
   FakeDaemon daemon(dir);
   const std::string socket = "--socket " + daemon.config.socket_path;
 
@@ -173,9 +165,7 @@ TEST_CASE("travctl status and gravity; exit 0 healthy, 1 degraded, 2 unreachable
 }
 
 TEST_CASE("travctl snapshot draws the robot, its path, the legend and the banner", "[status][travctl]") {
-  std::random_device random;
-  const fs::path dir = fs::temp_directory_path() / ("travctl_" + std::to_string(random()));
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory();
   FakeDaemon daemon(dir);
   const std::string socket = "--socket " + daemon.config.socket_path;
 
@@ -194,7 +184,7 @@ TEST_CASE("travctl snapshot draws the robot, its path, the legend and the banner
     const fs::path png = dir / "map.png";
     const Run snapshot = run(socket + " snapshot " + png.string(), dir);
     REQUIRE(snapshot.exit_code == 0);
-    const travd::RgbImage image = read_png(png);
+    const travd::RgbImage image = travd::test::read_rgb_png(png);
     INFO("degraded " << degraded);
     CHECK(image.width_px == layout.width_px);
     CHECK(image.height_px == layout.height_px);
@@ -222,9 +212,7 @@ TEST_CASE("travctl snapshot draws the robot, its path, the legend and the banner
 }
 
 TEST_CASE("travctl watch: a dashboard within 80 x 24, redrawn in place; --json streams", "[status][travctl]") {
-  std::random_device random;
-  const fs::path dir = fs::temp_directory_path() / ("travctl_" + std::to_string(random()));
-  fs::create_directories(dir);
+  const fs::path dir = fresh_directory();
   FakeDaemon daemon(dir);
   const std::string socket = "--socket " + daemon.config.socket_path;
 
