@@ -91,6 +91,10 @@ same_refusal() {
   local checked_status=$?
   ran=$(timeout 20 "$travd" run --config "$file" 2>&1)
   local ran_status=$?
+  # run's first line names the version (tests/app/version.sh); the refusal follows it.
+  local version_line=${ran%%$'\n'*}
+  ran=${ran#*$'\n'}
+  [[ $version_line =~ ^travd\ [0-9]+\.[0-9]+\.[0-9]+.*:\ run\ --config ]] || ran="(no version line) $ran"
   if [[ $checked_status -ne 2 || $ran_status -ne 2 || "$checked" != "$ran" ]] || ! grep -qE -- "$pattern" <<<"$checked"; then
     echo "FAIL $name: check-config exit $checked_status, run exit $ran_status (want 2 and the same message):"
     sed 's/^/    check-config: /' <<<"$checked"
