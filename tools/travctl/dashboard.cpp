@@ -145,53 +145,55 @@ const char* heading_arrow(double heading_rad) {
 
 std::vector<std::string> info_lines(const nlohmann::json& s, const std::optional<travd::MapPicture>& map) {
   std::vector<std::string> info;
+  // Every line within kInfoWidth columns.
+  const auto add = [&info](const std::string& text) { info.push_back(fit(text, kInfoWidth)); };
   const nlohmann::json& frames = at(s, "frames");
-  info.push_back("rate     " + num(at(frames, "rate_hz"), "%.1f") + " frames/s, dropped " +
+  add("rate     " + num(at(frames, "rate_hz"), "%.1f") + " frames/s, dropped " +
                  text_of(at(frames, "dropped")) + ", bad " + text_of(at(frames, "bad_frames")));
   const nlohmann::json& latency = at(at(s, "latency"), "arrival_to_publish");
-  info.push_back("latency  p50 " + num(at(latency, "p50_ms"), "%.1f") + "  p99 " + num(at(latency, "p99_ms"), "%.1f") +
+  add("latency  p50 " + num(at(latency, "p50_ms"), "%.1f") + "  p99 " + num(at(latency, "p99_ms"), "%.1f") +
                  "  max " + num(at(latency, "max_ms"), "%.1f") + " ms");
-  info.push_back("stage       p50 ms  p99 ms  dropped");
+  add("stage       p50 ms  p99 ms  dropped");
   for (const char* stage : {"acquire", "normals", "label", "fuse"}) {
     const nlohmann::json& st = at(at(s, "stages"), stage);
     char line[64];
     std::snprintf(line, sizeof line, "  %-8s %7s %7s  %s", stage, num(at(st, "p50_ms"), "%.2f").c_str(),
                   num(at(st, "p99_ms"), "%.2f").c_str(), text_of(at(st, "dropped")).c_str());
-    info.push_back(line);
+    add(line);
   }
   const nlohmann::json& pose = at(s, "pose");
-  info.push_back("pose     " + text_of(at(pose, "source")) + ": good " + text_of(at(pose, "good")) + ", unreliable " +
+  add("pose     " + text_of(at(pose, "source")) + ": good " + text_of(at(pose, "good")) + ", unreliable " +
                  text_of(at(pose, "unreliable")) + ", none " + text_of(at(pose, "unavailable")));
   std::vector<std::string> reasons;
   if (const nlohmann::json& by_reason = at(pose, "reasons"); by_reason.is_object()) {
     for (const auto& [reason, count] : by_reason.items()) reasons.push_back(reason + " " + count.dump());
   }
-  info.push_back("  why    " + (reasons.empty() ? std::string("-") : join(reasons, ", ")));
+  add("  why    " + (reasons.empty() ? std::string("-") : join(reasons, ", ")));
   const nlohmann::json& icp = at(pose, "icp");
   const nlohmann::json& odometry = at(pose, "odometry");
   if (icp.is_object()) {
-    info.push_back("  icp    lost " + text_of(at(icp, "lost")) + ", degenerate " + text_of(at(icp, "degenerate")) +
+    add("  icp    lost " + text_of(at(icp, "lost")) + ", degenerate " + text_of(at(icp, "degenerate")) +
                    ", weak " + text_of(at(icp, "weak_axes")));
   } else if (odometry.is_object()) {
-    info.push_back("  odom   accepted " + text_of(at(odometry, "accepted")) + ", gaps " +
+    add("  odom   accepted " + text_of(at(odometry, "accepted")) + ", gaps " +
                    text_of(at(odometry, "sequence_gaps")) +
                    (at(odometry, "refusing").is_boolean() && at(odometry, "refusing").get<bool>() ? ", REFUSING" : ""));
   } else {
-    info.push_back("  odom   -");
+    add("  odom   -");
   }
   const nlohmann::json& in_use = at(at(s, "gravity"), "in_use");
-  info.push_back("gravity  " + text_of(at(in_use, "from")) + ", pitch " + num(at(in_use, "pitch_down_deg"), "%.1f") +
+  add("gravity  " + text_of(at(in_use, "from")) + ", pitch " + num(at(in_use, "pitch_down_deg"), "%.1f") +
                  " down, " + text_of(at(in_use, "verdict")));
   if (map && map->robot) {
     char line[80];
     std::snprintf(line, sizeof line, "robot    (%.2f, %.2f) m, heading %.0f deg ", map->robot->x_m, map->robot->y_m,
                   map->robot->heading_rad * 180.0 / std::numbers::pi);
-    info.push_back(fit(line, kInfoWidth - 1) + heading_arrow(map->robot->heading_rad));
+    info.push_back(fit(line, kInfoWidth - 1) + heading_arrow(map->robot->heading_rad));  // the arrow: 3 bytes, 1 column
   } else {
-    info.push_back("robot    -");
+    add("robot    -");
   }
   const nlohmann::json& m = at(s, "map");
-  info.push_back("cells    free " + text_of(at(m, "traversable")) + ", blocked " + text_of(at(m, "non_traversable")) +
+  add("cells    free " + text_of(at(m, "traversable")) + ", blocked " + text_of(at(m, "non_traversable")) +
                  ", unknown " + text_of(at(m, "unknown")));
   return info;
 }
@@ -226,10 +228,7 @@ std::vector<std::string> dashboard_lines(const nlohmann::json& status, const std
     }
     row.append(static_cast<std::size_t>(kInfoColumn - kMapColumns), ' ');
     if (line < static_cast<int>(info.size())) {
-      const std::string& text = info[static_cast<std::size_t>(line)];
-      // The robot line ends in a 3-byte arrow of one column.
-      const bool arrow = text.size() >= 3 && static_cast<unsigned char>(text[text.size() - 3]) == 0xe2;
-      row += arrow ? text : fit(text, kInfoWidth);
+      row += info[static_cast<std::size_t>(line)];  // fitted to kInfoWidth by info_lines
     }
     lines.push_back(row);
   }
