@@ -1,5 +1,3 @@
-#include <png.h>
-
 #include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>
@@ -7,6 +5,7 @@
 
 #include "io/map_files.hpp"
 #include "io/test_files.hpp"
+#include "support/png_read.hpp"
 
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
@@ -38,27 +37,9 @@ MapRaster sample_raster() {
   return r;
 }
 
-struct Rgb {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> pixels;
-};
-
-Rgb read_rgb_png(const std::string& path) {
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  REQUIRE(png_image_begin_read_from_file(&image, path.c_str()) != 0);
-  image.format = PNG_FORMAT_RGB;
-  Rgb out;
-  out.width = static_cast<int>(image.width);
-  out.height = static_cast<int>(image.height);
-  out.pixels.resize(PNG_IMAGE_SIZE(image));
-  REQUIRE(png_image_finish_read(&image, nullptr, out.pixels.data(), 0, nullptr) != 0);
-  return out;
-}
-
-std::array<int, 3> pixel(const Rgb& image, int x, int y) {
-  const auto i = static_cast<std::size_t>(3 * (y * image.width + x));
-  return {image.pixels[i], image.pixels[i + 1], image.pixels[i + 2]};
+std::array<int, 3> pixel(const travd::RgbImage& image, int x, int y) {
+  const travd::Rgb8 p = image.at(x, y);
+  return {p[0], p[1], p[2]};
 }
 
 // A valid YAML for image.pgm, with one line replaced or appended by the caller.
@@ -104,13 +85,13 @@ TEST_CASE("write_map writes the map_server YAML, a P5 PGM and a coloured PNG", "
   // 3 x 2 cells: 800 / 3 rounds up to 267 pixels per cell, capped at 8. The
   // cells fill the top-left 24 x 16 pixels (no banner: nothing degraded);
   // the legend below makes the picture wider and taller (io/map_picture.hpp).
-  const Rgb png = read_rgb_png(out_dir + "/run1.png");
+  const travd::RgbImage png = travd::test::read_rgb_png(out_dir + "/run1.png");
   const travd::MapPictureLayout layout = travd::layout_map_picture(travd::map_picture_of(sample_raster()));
-  REQUIRE(png.width == layout.width_px);
-  REQUIRE(png.height == layout.height_px);
+  REQUIRE(png.width_px == layout.width_px);
+  REQUIRE(png.height_px == layout.height_px);
   REQUIRE(layout.map_y_px == 0);
   REQUIRE(layout.legend_y_px == 16);
-  REQUIRE(png.width > 24);
+  REQUIRE(png.width_px > 24);
   const auto traversable = pixel(png, 0, 0);
   const auto non_traversable = pixel(png, 8, 0);
   const auto unknown = pixel(png, 16, 0);
@@ -159,9 +140,9 @@ TEST_CASE("map.png has whole pixels per cell, a long side of 800 px or more, at 
   r.cells.assign(150, kFree);
   r.cells[149] = kOcc;
   travd::write_map(r, tmp.path().string(), "wide");
-  const Rgb png = read_rgb_png(tmp.file("wide.png"));
-  CHECK(png.width == 900);
-  CHECK(png.height > 6);  // the legend strip below the cells
+  const travd::RgbImage png = travd::test::read_rgb_png(tmp.file("wide.png"));
+  CHECK(png.width_px == 900);
+  CHECK(png.height_px > 6);  // the legend strip below the cells
   CHECK(pixel(png, 894, 5) == pixel(png, 899, 0));
   CHECK(pixel(png, 894, 5) != pixel(png, 893, 5));  // the last cell starts at x = 149 * 6
   const MapRaster back = travd::read_map(tmp.file("wide.yaml"));
