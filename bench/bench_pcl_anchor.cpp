@@ -120,7 +120,7 @@ int main(int argc, char** argv) {
   const std::size_t first = std::min(o.first, sequence.size() - 1);
   const std::size_t count = std::min(o.frames, sequence.size() - first);
   std::vector<travd::DepthImage> depths(count);
-  travd::Gray16Image raw;
+  travd::TumSequence::LoadScratch raw;
   for (std::size_t i = 0; i < count; ++i) sequence.load_depth(first + i, depths[i], raw);
   const travd::Intrinsics& k = sequence.intrinsics();
   const auto gravity = first_gravity(o.sequence_dir);
