@@ -41,8 +41,12 @@ endif()
 set(TRAVD_TUM_FR1_XYZ_DIR "${PROJECT_SOURCE_DIR}/../shared/data/tum_fr1_xyz" CACHE PATH
   "TUM RGB-D freiburg1_xyz (depth, groundtruth, accelerometer_kinect)")
 
+# Everything install() names without a component is the package's "travd"
+# component (packaging/Packaging.cmake).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME travd)
 add_subdirectory(src)
 add_subdirectory(tools)
+include(packaging/Packaging.cmake)
 if(TRAVD_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

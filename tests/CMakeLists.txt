@@ -2,8 +2,9 @@ add_library(travd_catch_main STATIC catch_main.cpp)
 target_link_libraries(travd_catch_main PUBLIC Catch2::Catch2)
 
 # Tests mirror src/ (one folder per stage library) and tools/sim; e2e runs
-# the whole engine on simulated scenes, vm the CAN paths on a real kernel.
+# the whole engine on simulated scenes, vm the CAN paths on a real kernel,
+# package the Debian package (and the unit under a real systemd).
 foreach(folder core normals grid label fuse shm udp service status io acquire kinect config pipeline odometry rt pose daemon app
-        sim e2e vm)
+        sim e2e vm package)
   add_subdirectory(${folder})
 endforeach()
