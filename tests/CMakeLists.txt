@@ -5,6 +5,6 @@ target_link_libraries(travd_catch_main PUBLIC Catch2::Catch2)
 # the whole engine on simulated scenes, vm the CAN paths on a real kernel,
 # package the Debian package (and the unit under a real systemd).
 foreach(folder core normals grid label fuse shm udp service status io acquire kinect config pipeline odometry rt pose daemon app
-        sim e2e vm package)
+        sim e2e vm package vm-systemd)
   add_subdirectory(${folder})
 endforeach()

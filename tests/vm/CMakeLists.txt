@@ -50,6 +50,8 @@ if(TARGET travd AND TARGET travd-sim)
   add_test(NAME vm_daemon_sequence
     COMMAND sh -c "rm -rf '${vm_daemon_data}' && mkdir -p '${vm_daemon_data}' && exec '$<TARGET_FILE:travd-sim>' --scene lab --width 320 --height 240 --frames 60 --no-ground-truth --out '${vm_daemon_data}/seq'")
   set_tests_properties(vm_daemon_sequence PROPERTIES LABELS vm FIXTURES_SETUP vm_daemon_data TIMEOUT 120)
+  # tests/vm-systemd replays the same sequence under systemd.
+  set(TRAVD_VM_DAEMON_DATA ${vm_daemon_data} PARENT_SCOPE)
 
   add_test(NAME vm_daemon_can_imu
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_vm_test.sh

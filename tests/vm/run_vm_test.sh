@@ -73,69 +73,7 @@ qemu="${TRAVD_VM_QEMU:-$(command -v qemu-system-x86_64 || true)}"
 is_static() { ! ldd "$1" >/dev/null 2>&1; }
 
 # --- kernel: vmlinuz + the four CAN modules, cached per package --------------
-modules=(net/can/can net/can/can-raw drivers/net/can/dev/can-dev drivers/net/can/vcan)
-
-newest_cached_kernel() {
-  local d
-  d="$(ls -d "$cache_dir"/kernel-linux-image-6.1.0-*-amd64 2>/dev/null | sort -V | tail -n 1 || true)"
-  [[ -n "$d" && -f "$d/.complete" ]] && echo "$d"
-  return 0
-}
-
-fetch_kernel() {  # $1 package name, $2 target dir; returns non-zero on failure
-  local pkg="$1" dir="$2" tmp deb m found
-  tmp="$(mktemp -d "$cache_dir/download.XXXXXX")"
-  if ! (cd "$tmp" && apt-get download "$pkg" >"$tmp/apt.log" 2>&1); then
-    echo "apt-get download $pkg failed: $(tail -n 2 "$tmp/apt.log" | tr '\n' ' ')" >&2
-    rm -rf "$tmp"
-    return 1
-  fi
-  deb="$(ls "$tmp"/*.deb | head -n 1)"
-  mkdir -p "$tmp/x"
-  # Only what the VM needs: keeps the cache small and extraction fast.
-  dpkg-deb --fsys-tarfile "$deb" | tar -x -C "$tmp/x" --wildcards './boot/vmlinuz-*' \
-    './lib/modules/*/kernel/net/can/*' './lib/modules/*/kernel/drivers/net/can/vcan.ko*' \
-    './lib/modules/*/kernel/drivers/net/can/dev/*' 2>/dev/null || true
-  rm -rf "$dir"
-  mkdir -p "$dir/modules"
-  cp "$tmp"/x/boot/vmlinuz-* "$dir/vmlinuz" || { rm -rf "$tmp"; return 1; }
-  for m in "${modules[@]}"; do
-    found="$(ls "$tmp"/x/lib/modules/*/kernel/"$m".ko* 2>/dev/null | head -n 1 || true)"
-    if [[ -z "$found" ]]; then
-      echo "module $m missing from $pkg" >&2
-      rm -rf "$tmp"
-      return 1
-    fi
-    case "$found" in
-      *.ko) cp "$found" "$dir/modules/$(basename "$m").ko" ;;
-      *.ko.xz) xz -dc "$found" >"$dir/modules/$(basename "$m").ko" ;;
-      *.ko.zst) zstd -qdc "$found" >"$dir/modules/$(basename "$m").ko" ;;
-      *.ko.gz) gzip -dc "$found" >"$dir/modules/$(basename "$m").ko" ;;
-      *) echo "unknown module format $found" >&2; rm -rf "$tmp"; return 1 ;;
-    esac
-  done
-  echo "$pkg" >"$dir/package"
-  touch "$dir/.complete"
-  rm -rf "$tmp"
-}
-
-kernel_pkg="${TRAVD_VM_KERNEL_PKG:-}"
-if [[ -z "$kernel_pkg" ]]; then
-  kernel_pkg="$(apt-cache depends linux-image-amd64 2>/dev/null |
-    awk '$1 == "Depends:" && $2 ~ /^linux-image-6\.1\.0-[0-9]+-amd64$/ { print $2; exit }' || true)"
-fi
-kernel_dir=""
-if [[ -n "$kernel_pkg" ]]; then
-  kernel_dir="$cache_dir/kernel-$kernel_pkg"
-  if [[ ! -f "$kernel_dir/.complete" ]]; then
-    echo "fetching $kernel_pkg into $cache_dir"
-    fetch_kernel "$kernel_pkg" "$kernel_dir" || kernel_dir=""
-  fi
-fi
-[[ -n "$kernel_dir" ]] || kernel_dir="$(newest_cached_kernel)"
-[[ -n "$kernel_dir" ]] ||
-  not_run "no linux-image-6.1.0-*-amd64 kernel obtainable (apt-cache depends linux-image-amd64 / apt-get download failed; run apt-get update)"
-echo "kernel: $(cat "$kernel_dir/package") ($kernel_dir)"
+source "$(dirname "${BASH_SOURCE[0]}")/vm_kernel.sh"
 
 # --- busybox (static) ----------------------------------------------------------
 busybox=""
