@@ -170,9 +170,8 @@ check upgrade_still_disabled "is-enabled: $(systemctl is-enabled travd.service 2
 out=$(dpkg --purge travd 2>&1)
 rc=$?
 check purge "dpkg --purge exit $rc" [ $rc -eq 0 ] || say_output "$out"
-out=$(travd-shm-read "$shm" --once 2>&1 || true)
 no_travd() { ! grep -qx travd /proc/[0-9]*/comm 2>/dev/null; }
-check purge_stopped "no travd process, map $(grep -m 1 -o 'STOPPED\|live' <<<"$out")" no_travd
+check purge_stopped "no travd process left" no_travd
 check purge_conffile_gone "/etc/travd/robot.toml" [ ! -e /etc/travd/robot.toml ]
 check purge_unit_gone "/lib/systemd/system/travd.service" [ ! -e /lib/systemd/system/travd.service ]
 check purge_keeps_account "getent passwd travd: $(getent passwd travd | cut -d: -f1,3)" getent passwd travd

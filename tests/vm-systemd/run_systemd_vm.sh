@@ -107,18 +107,9 @@ cat "$base/base.cpio" "$work_dir/overlay.cpio" >"$work_dir/initramfs.cpio"
 rm -f "$work_dir/overlay.cpio"
 
 # --- boot ---------------------------------------------------------------------------
-accel=tcg
-[[ -r /dev/kvm && -w /dev/kvm ]] && accel=kvm
 log="$work_dir/serial.log"
-echo "booting qemu ($accel, $smp CPUs, timeout ${timeout_s}s), serial log $log"
 t_boot=$SECONDS
-set +e
-timeout -k 10 "$timeout_s" "$qemu" -nographic -m 1536M -smp "$smp" -no-reboot -accel "$accel" -nic none \
-  -kernel "$kernel_dir/vmlinuz" -initrd "$work_dir/initramfs.cpio" \
-  -append 'console=ttyS0 panic=-1 quiet systemd.show_status=0' </dev/null >"$log" 2>&1
-qemu_rc=$?
-set -e
-sed -E 's/\x1b\[[0-9;?]*[A-Za-z]//g; s/\x1bc//g; s/\x1b[()][0-9A-Za-z]//g; s/\r+$//; s/\r/\n/g' "$log" >"$log.txt"
+vm_boot 1536M "$work_dir/initramfs.cpio" 'console=ttyS0 panic=-1 quiet systemd.show_status=0' "$log"
 grep -E '^(CHECK|NOTE|TRAVD_VM_)' "$log.txt" || true
 echo "systemd VM timing: qemu $((SECONDS - t_boot)) s (systemd reached the check at uptime" \
   "$(sed -n 's/^TRAVD_VM_BOOTED uptime_s=//p' "$log.txt" | head -n 1) s; check $(sed -n 's/^TRAVD_VM_TEST_TIME //p' "$log.txt" | head -n 1));" \

@@ -183,21 +183,10 @@ else
 fi
 
 # --- boot ---------------------------------------------------------------------------
-accel=tcg
-[[ -r /dev/kvm && -w /dev/kvm ]] && accel=kvm
 log="$work_dir/serial.log"
-echo "booting qemu ($accel, timeout ${timeout_s}s), serial log $log"
 start_s=$(date +%s.%N)
-set +e
-timeout -k 10 "$timeout_s" "$qemu" -nographic -m 512M -smp "$smp" -no-reboot -accel "$accel" -nic none \
-  -kernel "$kernel_dir/vmlinuz" -initrd "$initramfs" \
-  -append 'console=ttyS0 panic=-1 quiet' </dev/null >"$log" 2>&1
-qemu_rc=$?
-set -e
+vm_boot 512M "$initramfs" 'console=ttyS0 panic=-1 quiet' "$log"
 end_s=$(date +%s.%N)
-# The console also carries terminal resets and colour escapes: strip them. A
-# carriage return inside a line starts a new one (as it does on a terminal).
-sed -E 's/\x1b\[[0-9;?]*[A-Za-z]//g; s/\x1bc//g; s/\x1b[()][0-9A-Za-z]//g; s/\r+$//; s/\r/\n/g' "$log" >"$log.txt"
 wall_s=$(awk -v a="$start_s" -v b="$end_s" 'BEGIN { printf "%.1f", b - a }')
 
 grep -E '^(CHECK|NOTE|DAEMON|TRAVD_VM_)' "$log.txt" || true

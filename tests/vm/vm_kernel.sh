@@ -1,7 +1,7 @@
 # Sourced by run_vm_test.sh and tests/vm-systemd/run_systemd_vm.sh: Debian's
 # 6.1 kernel (vmlinuz + the four CAN modules), downloaded with apt-get once and
-# cached per package under $cache_dir. Needs $cache_dir and a not_run function
-# (exit 77) from the caller; sets $kernel_dir.
+# cached per package under $cache_dir, and vm_boot, which boots it. Needs
+# $cache_dir and a not_run function (exit 77) from the caller; sets $kernel_dir.
 modules=(net/can/can net/can/can-raw drivers/net/can/dev/can-dev drivers/net/can/vcan)
 
 newest_cached_kernel() {
@@ -65,3 +65,20 @@ fi
 [[ -n "$kernel_dir" ]] ||
   not_run "no linux-image-6.1.0-*-amd64 kernel obtainable (apt-cache depends linux-image-amd64 / apt-get download failed; run apt-get update)"
 echo "kernel: $(cat "$kernel_dir/package") ($kernel_dir)"
+
+# vm_boot MEMORY INITRAMFS CMDLINE LOG: boots $kernel_dir/vmlinuz under qemu
+# ($qemu, $smp CPUs, KVM when usable, else TCG) for at most $timeout_s, the
+# serial console to LOG and, cleaned, to LOG.txt; sets qemu_rc.
+vm_boot() {
+  local memory=$1 initramfs=$2 cmdline=$3 log=$4 accel=tcg
+  [[ -r /dev/kvm && -w /dev/kvm ]] && accel=kvm
+  echo "booting qemu ($accel, $smp CPUs, timeout ${timeout_s}s), serial log $log"
+  set +e
+  timeout -k 10 "$timeout_s" "$qemu" -nographic -m "$memory" -smp "$smp" -no-reboot -accel "$accel" -nic none \
+    -kernel "$kernel_dir/vmlinuz" -initrd "$initramfs" -append "$cmdline" </dev/null >"$log" 2>&1
+  qemu_rc=$?
+  set -e
+  # The console also carries terminal resets and colour escapes: strip them. A
+  # carriage return inside a line starts a new one (as it does on a terminal).
+  sed -E 's/\x1b\[[0-9;?]*[A-Za-z]//g; s/\x1bc//g; s/\x1b[()][0-9A-Za-z]//g; s/\r+$//; s/\r/\n/g' "$log" >"$log.txt"
+}
