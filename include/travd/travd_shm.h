@@ -125,8 +125,25 @@
  *     0   1  uint8   state            TRAVD_SHM_STATE_*
  *     1   1  uint8   p_non_traversable round(255 * P(non-traversable));
  *                                     TRAVD_SHM_PROBABILITY_PRIOR when unobserved
- *     2   2  int16   height_mm        last observed surface height, map frame;
- *                                     TRAVD_SHM_HEIGHT_NONE when unobserved
+ *     2   2  int16   height_mm        fused surface height, map frame (below);
+ *                                     TRAVD_SHM_HEIGHT_NONE when unobserved or
+ *                                     never seen whole
+ *
+ * What height_mm is: the height of the surface the robot would stand on in
+ * the cell (the highest point of its column below the first free gap taller
+ * than the robot: under a table it is the floor, at a wall the wall's top as
+ * far as seen), fused over every frame that saw the column whole (a column
+ * cut by the image border is left out: its top may lie beyond the image).
+ * The fusion is a robust running estimate (a bounded-influence update: one
+ * frame moves it by at most a few cm / frames-seen, so a flying pixel or a
+ * single frame that saw only a table top above the floor barely moves it;
+ * after 16 frames old samples fade geometrically, so it follows a changed
+ * world). It is what travd's height rules compare: a cell whose height
+ * differs by more than the step limit from a neighbour within the step
+ * radius reads TRAVD_SHM_STATE_NON_TRAVERSABLE, and then p_non_traversable
+ * is at least the daemon's upper clamp (so the two agree), although no single
+ * frame saw both sides. travd also keeps the heights' spread (the typical
+ * disagreement between frames) per cell; it is not published.
  */
 #ifndef TRAVD_TRAVD_SHM_H
 #define TRAVD_TRAVD_SHM_H

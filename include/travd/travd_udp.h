@@ -75,9 +75,15 @@
  *     1  1  u8   p_non_traversable   round(255 * P(non-traversable));
  *                                    TRAVD_UDP_PROBABILITY_PRIOR (128) when
  *                                    unobserved
- *     2  2  i16  height_mm           last observed surface height (map z),
- *                                    saturated to +-32767; TRAVD_UDP_HEIGHT_NONE
- *                                    (INT16_MIN) when unobserved
+ *     2  2  i16  height_mm           fused height of the surface the robot
+ *                                    would stand on (map z): a robust running
+ *                                    estimate over every frame that saw the
+ *                                    cell's column whole (not cut by the image
+ *                                    border), of its highest cell below the
+ *                                    first gap taller than the robot; saturated
+ *                                    to +-32767; TRAVD_UDP_HEIGHT_NONE
+ *                                    (INT16_MIN) when unobserved or never seen
+ *                                    whole. As in travd_shm.h.
  *   This is the cell of the shared-memory output (travd_shm.h, travd_shm_cell)
  *   byte for byte, so a controller can use either transport with one decoder.
  */

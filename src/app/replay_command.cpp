@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "core/geometry.hpp"
 #include "eval/tum_trajectory.hpp"
+#include "io/height_png.hpp"
 #include "io/map_files.hpp"
 #include "io/png.hpp"
 #include "app/sequence_odometry.hpp"
@@ -91,6 +92,8 @@ int run_replay(const ReplayOptions& options) {
 
   const MapRaster raster = rasterize(engine.map());
   write_map(raster, options.out_dir, "map");
+  const std::string height_png = (std::filesystem::path(options.out_dir) / "map_height.png").string();
+  const HeightRange heights = write_height_png(raster, height_png);
   std::size_t traversable = 0, non_traversable = 0, unknown = 0;
   for (std::uint8_t s : raster.state) {
     traversable += s == static_cast<std::uint8_t>(CellState::kTraversable);
@@ -104,6 +107,10 @@ int run_replay(const ReplayOptions& options) {
       processed, bad_frames, seconds, static_cast<double>(processed) / std::max(seconds, 1e-9), raster.width_px,
       raster.height_px, raster.resolution_m * 1000.0, traversable, non_traversable, unknown, worst_gravity_deg,
       options.out_dir.c_str());
+  if (!heights.empty) {
+    std::printf("heights: fused %.3f .. %.3f m (blue .. red); wrote %s\n", static_cast<double>(heights.lowest_m),
+                static_cast<double>(heights.highest_m), height_png.c_str());
+  }
   if (pose_options.source == ReplayPose::kIcp) {
     std::printf("odometry: %zu keyframes, %zu frames lost (not fused); wrote %s\n", result.odometry_keyframes,
                 result.odometry_lost, trajectory_path.c_str());

@@ -164,6 +164,8 @@ const std::array kFields = {
           "cells within this of probability 0.5 are unknown"},
     Field{TRAVD_CONFIG_KEY(fuse, min_range_m), closed(0.01, 10.0), "m",
           "ranges below this are raised to it in the sensor model"},
+    Field{TRAVD_CONFIG_KEY(fuse, height_rules), {}, "",
+          "fuse heights; step rule on them; decide the border rule's cells by them (false = paper)"},
     // [replay]
     Field{TRAVD_CONFIG_KEY(replay, max_gravity_disagreement_deg), open_closed(0.0, 180.0), "deg",
           "IMU gravity vs pose disagreement that gets a frame reported"},

@@ -140,7 +140,7 @@ Daemon::Impl::Impl(const TravdConfig& c, std::string text, std::unique_ptr<Depth
       normals(c.normals, source->intrinsics()),
       label(engine_config(c), source->intrinsics(), *pose_source, c.pose.source,
             c.pose.source == pose::PoseSourceKind::kNone ? c.pose.mount.camera_z_m : 0.0),
-      fuse(c.fuse, c.grid.cell_m, make_enabled<ShmMapWriter>(c.shm), make_enabled<udp::UdpMapSender>(c.udp),
+      fuse(engine_config(c), make_enabled<ShmMapWriter>(c.shm), make_enabled<udp::UdpMapSender>(c.udp),
            snapshot_window(c).first, snapshot_window(c).second,
            DegradedInputs{source.get(), can.get(), c.daemon.input_stale_s, c.can.gravity.stale_after_s}),
       placement(thread_requests(c.threads)),

@@ -22,11 +22,11 @@ MapSummary initial_summary(int width_cells, int height_cells) {
 
 }  // namespace
 
-FuseStage::FuseStage(const FuseConfig& fuse, double cell_m, std::unique_ptr<ShmMapWriter> shm,
+FuseStage::FuseStage(const EngineConfig& config, std::unique_ptr<ShmMapWriter> shm,
                      std::unique_ptr<udp::UdpMapSender> udp_sender, int snapshot_width_cells, int snapshot_height_cells,
                      const DegradedInputs& degraded)
     : summary(initial_summary(snapshot_width_cells, snapshot_height_cells)),
-      map_(fuse, cell_m),
+      map_(make_map(config)),
       shm_(std::move(shm)),
       udp_sender_(std::move(udp_sender)),
       snapshot_width_cells_(snapshot_width_cells),

@@ -38,6 +38,7 @@
 #include "daemon/depth_source.hpp"
 #include "daemon/pipeline_state.hpp"
 #include "fuse/traversability_map.hpp"
+#include "pipeline/frame_steps.hpp"
 #include "shm/shm_map.hpp"
 #include "udp/udp_map.hpp"
 
@@ -67,7 +68,8 @@ struct DegradedInputs {
 
 class FuseStage {
  public:
-  FuseStage(const FuseConfig& fuse, double cell_m, std::unique_ptr<ShmMapWriter> shm,
+  // config: the per-frame method's (the map is made by make_map()).
+  FuseStage(const EngineConfig& config, std::unique_ptr<ShmMapWriter> shm,
             std::unique_ptr<udp::UdpMapSender> udp_sender, int snapshot_width_cells, int snapshot_height_cells,
             const DegradedInputs& degraded);
 

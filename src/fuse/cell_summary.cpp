@@ -35,8 +35,8 @@ CellSummary summarize_with(const TraversabilityMap& map, const MapCell* cell, Pr
   CellSummary summary;
   summary.state = map.state_of(cell);
   if (cell == nullptr) return summary;
-  summary.p_non_traversable_255 = probability_of(cell->log_odds);
-  summary.height_mm = height_mm(cell->height_m);
+  summary.p_non_traversable_255 = probability_of(map.published_log_odds(*cell));
+  if (cell->height_samples > 0) summary.height_mm = height_mm(cell->height_m);
   return summary;
 }
 

@@ -1,5 +1,6 @@
 // One map cell as the map outputs publish it: its state, its probability of
-// being non-traversable in steps of 1/255, and its surface height in whole mm.
+// being non-traversable in steps of 1/255, and its fused surface height in
+// whole mm (include/travd/travd_shm.h says what that height is).
 //
 // Why one function: the shared-memory window (include/travd/travd_shm.h,
 // travd_shm_cell) and the UDP datagrams (include/travd/travd_udp.h,
@@ -13,9 +14,13 @@
 //    log_odds)), halves away from zero, clamped to 0..255 (NaN gives 0);
 //    kProbability255Prior (128 = round(255 * 0.5)) when cell is nullptr
 //    (never observed).
-//  - height_mm is round(1000 * height_m), halves away from zero, saturated to
-//    -32767..32767 (an infinite height too); kHeightMmNone (INT16_MIN, which
-//    no height rounds to) when cell is nullptr or its height is NaN.
+//  - p_non_traversable_255 is of map.published_log_odds(*cell): a cell the
+//    height rules flag reads at least the upper clamp.
+//  - height_mm is round(1000 * height_m) of the fused height (map_cell.hpp),
+//    halves away from zero, saturated to -32767..32767 (an infinite height
+//    too); kHeightMmNone (INT16_MIN, which no height rounds to) when cell is
+//    nullptr, has no height sample (only seen cut by the image border) or
+//    its height is NaN.
 //  - CellSummarizer gives exactly summarize_cell()'s result; it only skips
 //    the exp() for runs of cells with equal log-odds.
 #pragma once

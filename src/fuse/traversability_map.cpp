@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace travd {
@@ -31,12 +32,19 @@ double inverse_sensor_model(Traversability label, double range_m) {
   return 0.5 + (2.0 * a - 1.0) / (2.0 + range_m * range_m);
 }
 
-TraversabilityMap::TraversabilityMap(const FuseConfig& config, double cell_m)
+TraversabilityMap::TraversabilityMap(const FuseConfig& config, double cell_m, const StepLimits& limits)
     : config_(config),
       cell_m_(cell_m),
       min_log_odds_(logit(config.min_probability)),
       max_log_odds_(logit(config.max_probability)),
-      unknown_log_odds_(logit(0.5 + config.unknown_band)) {
+      unknown_log_odds_(logit(0.5 + config.unknown_band)),
+      max_step_m_(static_cast<float>(limits.max_step_m)) {
+  if (!(cell_m > 0.0)) throw std::invalid_argument("fuse: cell_m must be positive");
+  if (!(limits.max_step_m > 0.0 && limits.step_radius_m >= 0.0 && limits.step_radius_m / cell_m <= 127.0)) {
+    throw std::invalid_argument("fuse: need max_step_m > 0 and 0 <= step_radius_m <= 127 cells");
+  }
+  step_disc_ = disc_offsets(limits.step_radius_m / cell_m);
+  reach_cells_ = static_cast<int>(std::floor(limits.step_radius_m / cell_m + 1e-9));
   if (!(config.min_probability > 0.0 && config.min_probability < 0.5 && config.max_probability > 0.5 &&
         config.max_probability < 1.0)) {
     throw std::invalid_argument("fuse: need 0 < min_probability < 0.5 < max_probability < 1");
@@ -96,16 +104,12 @@ std::int64_t TraversabilityMap::find_or_add_tile(std::int32_t tx, std::int32_t t
   return t;
 }
 
-void TraversabilityMap::update(std::int32_t ix, std::int32_t iy, Traversability label, double range_m,
-                               float height_m) {
+MapCell& TraversabilityMap::touch(std::int32_t ix, std::int32_t iy) {
   const std::int32_t tx = ix >> kTileShift, ty = iy >> kTileShift;
   Tile& tile = tiles_[static_cast<std::size_t>(find_or_add_tile(tx, ty))];
   MapCell& cell = tile.cells[((iy & (kTileCells - 1)) << kTileShift) | (ix & (kTileCells - 1))];
-  const double p = inverse_sensor_model(label, std::max(range_m, config_.min_range_m));
-  // Eq. 12 in log-odds with a 0.5 prior: the prior term vanishes.
-  cell.log_odds = std::clamp(cell.log_odds + logit(p), min_log_odds_, max_log_odds_);
-  cell.height_m = height_m;
-  if (cell.observations++ == 0) {
+  if (cell.observations < std::numeric_limits<std::uint32_t>::max()) ++cell.observations;
+  if (cell.observations == 1) {
     ++observed_cells_;
     if (bounds_.empty()) {
       bounds_ = MapBounds{ix, iy, ix, iy};
@@ -116,13 +120,60 @@ void TraversabilityMap::update(std::int32_t ix, std::int32_t iy, Traversability 
       bounds_.max_iy = std::max(bounds_.max_iy, iy);
     }
   }
+  return cell;
+}
+
+void TraversabilityMap::add_evidence(MapCell& cell, Traversability label, double range_m) {
+  const double p = inverse_sensor_model(label, std::max(range_m, config_.min_range_m));
+  // Eq. 12 in log-odds with a 0.5 prior: the prior term vanishes.
+  cell.log_odds = std::clamp(cell.log_odds + logit(p), min_log_odds_, max_log_odds_);
+}
+
+void TraversabilityMap::update(std::int32_t ix, std::int32_t iy, Traversability label, double range_m,
+                               float height_m) {
+  MapCell& cell = touch(ix, iy);
+  add_evidence(cell, label, range_m);
+  if (std::isfinite(height_m)) add_height_sample(cell, height_m);
 }
 
 void TraversabilityMap::integrate(const FrameLabels& labels) {
+  if (!config_.height_rules) {
+    for (const ColumnLabel& column : labels.columns) {
+      // Nothing usable observed there this frame, or too little around it to say.
+      if (column.kept_cells == 0 || !column.conclusive) continue;
+      update(column.ix, column.iy, column.label, column.range_m, column.height_m);
+    }
+    return;
+  }
+  // 1. Every column seen: its height (if seen whole) and its conclusive evidence.
+  MapBounds box;
   for (const ColumnLabel& column : labels.columns) {
-    // Nothing usable observed there this frame, or too little around it to say.
-    if (column.kept_cells == 0 || !column.conclusive) continue;
-    update(column.ix, column.iy, column.label, column.range_m, column.height_m);
+    if (column.kept_cells == 0) continue;
+    MapCell& cell = touch(column.ix, column.iy);
+    if (!(column.reasons & kReasonTruncated) && std::isfinite(column.height_m)) {
+      add_height_sample(cell, column.height_m);
+    }
+    if (column.conclusive) add_evidence(cell, column.label, column.range_m);
+    if (box.empty()) {
+      box = MapBounds{column.ix, column.iy, column.ix, column.iy};
+    } else {
+      box.min_ix = std::min(box.min_ix, column.ix);
+      box.min_iy = std::min(box.min_iy, column.iy);
+      box.max_ix = std::max(box.max_ix, column.ix);
+      box.max_iy = std::max(box.max_iy, column.iy);
+    }
+  }
+  if (box.empty()) return;
+  // 2. The step rule on the fused heights around what changed.
+  apply_height_rules(box);
+  // 3. The border rule's undecided columns, decided by the fused neighbourhood.
+  // Such a verdict fills in or confirms, never contradicts: near the border
+  // the normals are cut too, so a slope's foot can look flat there.
+  std::int64_t cached_tile = -1;
+  for (const ColumnLabel& column : labels.columns) {
+    if (column.kept_cells == 0 || column.conclusive || !neighbourhood_decided(column.ix, column.iy)) continue;
+    MapCell& cell = *cell_at(column.ix, column.iy, cached_tile);
+    if (cell.log_odds <= 0.0f) add_evidence(cell, column.label, column.range_m);
   }
 }
 
@@ -134,10 +185,15 @@ const MapCell* TraversabilityMap::find(std::int32_t ix, std::int32_t iy) const {
   return cell.observations > 0 ? &cell : nullptr;
 }
 
+float TraversabilityMap::published_log_odds(const MapCell& cell) const {
+  return (cell.flags & kCellFusedStep) ? std::max(cell.log_odds, max_log_odds_) : cell.log_odds;
+}
+
 double TraversabilityMap::probability(float log_odds) { return 1.0 / (1.0 + std::exp(-static_cast<double>(log_odds))); }
 
 CellState TraversabilityMap::state_of(const MapCell* cell) const {
   if (cell == nullptr) return CellState::kUnobserved;
+  if (cell->flags & kCellFusedStep) return CellState::kNonTraversable;
   if (std::fabs(cell->log_odds) <= unknown_log_odds_) return CellState::kUnknown;
   return cell->log_odds > 0 ? CellState::kNonTraversable : CellState::kTraversable;
 }

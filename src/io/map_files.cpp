@@ -350,16 +350,19 @@ MapRaster rasterize(const TraversabilityMap& map, int margin_cells) {
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   raster.cells.assign(n, kMapUnknown);
   raster.state.assign(n, static_cast<std::uint8_t>(CellState::kUnobserved));
+  raster.height_m.assign(n, std::numeric_limits<float>::quiet_NaN());
   if (bounds.empty()) return raster;
   const std::int64_t top_iy = min_iy + height - 1;
   for (int row = 0; row < raster.height_px; ++row) {
     const auto iy = static_cast<std::int32_t>(top_iy - row);
     for (int column = 0; column < raster.width_px; ++column) {
       const auto ix = static_cast<std::int32_t>(min_ix + column);
-      const CellState state = map.state(ix, iy);
+      const MapCell* cell = map.find(ix, iy);
+      const CellState state = map.state_of(cell);
       const std::size_t i = raster.index(column, row);
       raster.cells[i] = cell_value(state);
       raster.state[i] = static_cast<std::uint8_t>(state);
+      if (cell != nullptr && cell->height_samples > 0) raster.height_m[i] = cell->height_m;
     }
   }
   return raster;

@@ -50,6 +50,9 @@ struct MapRaster {
   // observed" apart from "observed but undecided", which the PGM cannot; a
   // raster read from files has kUnknown wherever cells is kMapUnknown.
   std::vector<std::uint8_t> state;
+  // Parallel to cells: the cell's fused height (MapCell::height_m), NaN where
+  // it has none; empty in a raster read from files (map_server has no heights).
+  std::vector<float> height_m;
 
   [[nodiscard]] std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(width_px) +

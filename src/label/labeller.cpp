@@ -130,6 +130,9 @@ void Labeller::apply_drop_edges(const SparseGrid& grid, std::span<const DropEdge
 void Labeller::apply_truncated_columns(const SparseGrid& grid, std::span<const TruncatedColumn> truncated,
                                        FrameLabels& out) const {
   for (const TruncatedColumn& t : truncated) {
+    if (const std::int64_t self = grid.find_column(t.ix, t.iy); self >= 0) {
+      out.columns[static_cast<std::size_t>(self)].reasons |= kReasonTruncated;
+    }
     for_each_column_at(grid, t.ix, t.iy, step_disc_,
                        [&](std::size_t o) { out.columns[o].reasons |= kReasonIncomplete; });
   }

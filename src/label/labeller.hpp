@@ -63,6 +63,7 @@ enum LabelReason : std::uint8_t {
   kReasonOverhang = 1u << 3,  // kept cells include something above the ground (niche)
   kReasonDrop = 1u << 4,      // within step_radius_m of a drop edge's hidden lower level
   kReasonIncomplete = 1u << 5,  // neighbourhood not observed enough for a traversable verdict
+  kReasonTruncated = 1u << 6,   // the column itself holds a border pixel: its top may be unseen
 };
 
 struct ColumnLabel {

@@ -8,7 +8,7 @@ Engine::Engine(const EngineConfig& config, const Intrinsics& intrinsics, Normals
     : intrinsics_(intrinsics),
       normals_step_(config.normals, intrinsics, path),
       label_step_(config, intrinsics),
-      map_(config.fuse, config.grid.cell_m) {
+      map_(make_map(config)) {
   normals_.resize(intrinsics.width_px, intrinsics.height_px);
   labels_.reserve(max_columns_per_frame(config.normals, config.grid));
   map_.reserve_tiles(256);

@@ -7,6 +7,12 @@ std::size_t max_columns_per_frame(const NormalsConfig& normals, const GridConfig
   return static_cast<std::size_t>(extent_cells * extent_cells);
 }
 
+TraversabilityMap make_map(const EngineConfig& config) {
+  TraversabilityMap map(config.fuse, config.grid.cell_m, step_limits_of(config.label));
+  map.reserve_frame(max_columns_per_frame(config.normals, config.grid));
+  return map;
+}
+
 NormalsStep::NormalsStep(const NormalsConfig& config, const Intrinsics& intrinsics, NormalsPath path)
     : estimator_(config, intrinsics, path) {}
 

@@ -77,6 +77,11 @@ class LabelStep {
   double max_step_m_;
 };
 
+// The fused map as the method configures it (Engine and the daemon's fuse
+// thread both make theirs here): the fuse config, the grid's cell, the
+// labeller's step limits for the height rules, scratch for one frame.
+TraversabilityMap make_map(const EngineConfig& config);
+
 inline void fuse_step(TraversabilityMap& map, const FrameLabels& labels) { map.integrate(labels); }
 
 }  // namespace travd

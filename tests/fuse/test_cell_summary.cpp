@@ -25,6 +25,7 @@ MapCell cell_with(float log_odds, float height_m) {
   cell.log_odds = log_odds;
   cell.height_m = height_m;
   cell.observations = 1;
+  cell.height_samples = 1;
   return cell;
 }
 

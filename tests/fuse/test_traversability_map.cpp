@@ -84,7 +84,9 @@ TEST_CASE("tiles cover negative indices, bounds and counts track observed cells"
   CHECK(map.bounds().min_iy == -300);
   CHECK(map.bounds().max_iy == 64);
   CHECK(map.find(-1, -1)->height_m == Approx(0.1f));
-  CHECK(map.find(200, -300)->height_m == Approx(0.4f));
+  // The fused height: the second sample's residual (0.1 m) is clipped to
+  // kHeightClipFloorM and weighted 1/2 (fuse/map_cell.hpp).
+  CHECK(map.find(200, -300)->height_m == Approx(0.3f + 0.5f * travd::kHeightClipFloorM));
   CHECK(map.find(-1, -2) == nullptr);
   CHECK(map.find(-64, 64) == nullptr);
   // Many tiles: the table grows and every cell is still found.

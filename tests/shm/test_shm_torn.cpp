@@ -116,6 +116,8 @@ TEST_CASE("a reader process never accepts a torn map", "[shm]") {
   while (waitpid(child, &status, WNOHANG) == 0 && monotonic_s() < deadline) {
     const std::uint64_t next = writer.map_sequence() + 1;
     const float height_m = static_cast<float>(next % 30000) / 1000.0f;
+    // Every cell's first height sample is its fused height exactly (fuse/map_cell.hpp).
+    map.clear();
     for (std::int32_t iy = -kSideCells / 2; iy < kSideCells / 2; ++iy) {
       for (std::int32_t ix = -kSideCells / 2; ix < kSideCells / 2; ++ix) {
         map.update(ix, iy, travd::Traversability::kNonTraversable, 1.0, height_m);
