@@ -35,7 +35,8 @@ struct ScoreOptions {
   std::string estimate_yaml;
   std::string truth_yaml;
   std::optional<double> max_wrong_pct;
-  std::optional<double> max_false_traversable_pct;
+  std::optional<double> max_false_traversable_pct;              // of all evaluated cells
+  std::optional<double> max_false_traversable_of_obstacles_pct;  // of the truly non-traversable cells
 };
 int run_score(const ScoreOptions& options);
 

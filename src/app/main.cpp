@@ -59,7 +59,9 @@ int main(int argc, char** argv) {
   score_cmd->add_option("truth", score.truth_yaml, "Ground-truth map.yaml")->required();
   score_cmd->add_option("--max-wrong-pct", score.max_wrong_pct, "Fail (exit 1) above this % wrong");
   score_cmd->add_option("--max-false-traversable-pct", score.max_false_traversable_pct,
-                        "Fail (exit 1) above this % false-traversable");
+                        "Fail (exit 1) above this % false-traversable, of all evaluated cells");
+  score_cmd->add_option("--max-false-traversable-of-obstacles-pct", score.max_false_traversable_of_obstacles_pct,
+                        "Fail (exit 1) above this % of the truly non-traversable cells called traversable");
 
   travd::app::OdometryOptions odometry;
   auto* odometry_cmd = cli.add_subcommand("odometry", "Depth odometry over a TUM-layout sequence -> TUM trajectory");

@@ -18,8 +18,14 @@ int run_score(const ScoreOptions& options) {
     ok = false;
   }
   if (options.max_false_traversable_pct && score.false_traversable_pct() > *options.max_false_traversable_pct) {
-    std::fprintf(stderr, "score: %.2f %% false-traversable exceeds the limit of %.2f %%\n",
+    std::fprintf(stderr, "score: %.2f %% false-traversable (of all cells) exceeds the limit of %.2f %%\n",
                  score.false_traversable_pct(), *options.max_false_traversable_pct);
+    ok = false;
+  }
+  if (options.max_false_traversable_of_obstacles_pct &&
+      score.false_traversable_of_obstacles_pct() > *options.max_false_traversable_of_obstacles_pct) {
+    std::fprintf(stderr, "score: %.2f %% of the obstacles called traversable exceeds the limit of %.2f %%\n",
+                 score.false_traversable_of_obstacles_pct(), *options.max_false_traversable_of_obstacles_pct);
     ok = false;
   }
   return ok ? 0 : 1;

@@ -58,6 +58,7 @@ MapScore score_map(const MapRaster& estimate, const MapRaster& truth) {
       const std::uint8_t expected = truth.cells[truth.index(column, row)];
       if (expected != kMapTraversable && expected != kMapNonTraversable) continue;
       ++score.cells_evaluated;
+      if (expected == kMapNonTraversable) ++score.truth_non_traversable;
       const std::int64_t estimate_column = column + dx;
       if (!row_inside || estimate_column < 0 || estimate_column >= estimate.width_px) {
         ++score.unknown;
@@ -81,13 +82,15 @@ MapScore score_map(const MapRaster& estimate, const MapRaster& truth) {
 }
 
 std::string format_score(const MapScore& score) {
-  char line[256];
+  char line[384];
   std::snprintf(line, sizeof line,
-                "evaluated %zu cells: wrong %.2f%% (%zu), unknown %.2f%% (%zu), false traversable %.2f%% (%zu), "
+                "evaluated %zu cells (%zu non-traversable): wrong %.2f%% (%zu), unknown %.2f%% (%zu), "
+                "false traversable %.2f%% of all cells (%zu), false traversable of obstacles %.2f%% (%zu of %zu), "
                 "false non-traversable %.2f%% (%zu)",
-                score.cells_evaluated, score.wrong_pct(), score.wrong, score.unknown_pct(), score.unknown,
-                score.false_traversable_pct(), score.false_traversable, score.false_non_traversable_pct(),
-                score.false_non_traversable);
+                score.cells_evaluated, score.truth_non_traversable, score.wrong_pct(), score.wrong,
+                score.unknown_pct(), score.unknown, score.false_traversable_pct(), score.false_traversable,
+                score.false_traversable_of_obstacles_pct(), score.false_traversable, score.truth_non_traversable,
+                score.false_non_traversable_pct(), score.false_non_traversable);
   return line;
 }
 

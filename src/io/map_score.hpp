@@ -13,7 +13,10 @@
 // as wrong, and additionally as false_traversable (truth non-traversable,
 // estimate traversable: the dangerous error) or false_non_traversable.
 // Percentages are of cells_evaluated, and 0 when nothing was evaluated (check
-// cells_evaluated before trusting them).
+// cells_evaluated before trusting them) -- except
+// false_traversable_of_obstacles_pct, the share of the truly non-traversable
+// cells the estimate calls traversable (how often an obstacle is called safe:
+// what a motion controller cares about), 0 when the truth has none.
 #pragma once
 
 #include <cstddef>
@@ -25,6 +28,7 @@ namespace travd {
 
 struct MapScore {
   std::size_t cells_evaluated = 0;
+  std::size_t truth_non_traversable = 0;  // evaluated cells that are non-traversable in truth
   std::size_t wrong = 0;
   std::size_t unknown = 0;
   std::size_t false_traversable = 0;
@@ -34,6 +38,11 @@ struct MapScore {
   [[nodiscard]] double unknown_pct() const { return percent(unknown); }
   [[nodiscard]] double false_traversable_pct() const { return percent(false_traversable); }
   [[nodiscard]] double false_non_traversable_pct() const { return percent(false_non_traversable); }
+  [[nodiscard]] double false_traversable_of_obstacles_pct() const {
+    return truth_non_traversable == 0 ? 0.0
+                                      : 100.0 * static_cast<double>(false_traversable) /
+                                            static_cast<double>(truth_non_traversable);
+  }
 
  private:
   [[nodiscard]] double percent(std::size_t count) const {
@@ -44,8 +53,9 @@ struct MapScore {
 
 MapScore score_map(const MapRaster& estimate, const MapRaster& truth);
 
-// One line, e.g. "evaluated 1200 cells: wrong 2.50% (30), unknown 1.00% (12),
-// false traversable 0.25% (3), false non-traversable 2.25% (27)".
+// One line, e.g. "evaluated 1200 cells (300 non-traversable): wrong 2.50% (30),
+// unknown 1.00% (12), false traversable 0.25% of all cells (3), false
+// traversable of obstacles 1.00% (3 of 300), false non-traversable 2.25% (27)".
 std::string format_score(const MapScore& score);
 
 }  // namespace travd

@@ -47,6 +47,9 @@ TEST_CASE("score_map on aligned rasters counts every kind of cell", "[io][map_sc
   CHECK(s.unknown_pct() == Approx(100.0 / 7));
   CHECK(s.false_traversable_pct() == Approx(100.0 / 7));
   CHECK(s.false_non_traversable_pct() == Approx(200.0 / 7));
+  // Obstacles in truth: (2,0), (3,0), (2,1); one of them called traversable.
+  CHECK(s.truth_non_traversable == 3);
+  CHECK(s.false_traversable_of_obstacles_pct() == Approx(100.0 / 3));
 }
 
 TEST_CASE("score_map looks estimate cells up by world position", "[io][map_score]") {
@@ -101,6 +104,8 @@ TEST_CASE("score_map handles origins that are inexact multiples of a 4 cm cell",
   CHECK(s.wrong == 1);
   CHECK(s.false_traversable == 1);
   CHECK(s.false_non_traversable == 0);
+  CHECK(s.truth_non_traversable == 50);  // every odd (ix + iy) of the truth, seen or not
+  CHECK(s.false_traversable_of_obstacles_pct() == Approx(2.0));
 }
 
 TEST_CASE("score_map refuses rasters it cannot compare", "[io][map_score]") {
@@ -130,17 +135,30 @@ TEST_CASE("score_map with nothing to evaluate reports zero cells", "[io][map_sco
   CHECK(s.cells_evaluated == 0);
   CHECK(s.wrong_pct() == 0.0);
   CHECK(s.unknown_pct() == 0.0);
+  CHECK(s.false_traversable_of_obstacles_pct() == 0.0);
+}
+
+TEST_CASE("score_map: a truth without obstacles gives 0 % of obstacles, not a division by zero",
+          "[io][map_score]") {
+  const MapRaster truth = raster(2, 1, 0.04, 0.0, 0.0, {kFree, kFree});
+  const MapRaster estimate = raster(2, 1, 0.04, 0.0, 0.0, {kFree, kOcc});
+  const MapScore s = travd::score_map(estimate, truth);
+  CHECK(s.truth_non_traversable == 0);
+  CHECK(s.false_traversable == 0);
+  CHECK(s.false_traversable_of_obstacles_pct() == 0.0);
+  CHECK(s.wrong == 1);
 }
 
 TEST_CASE("format_score prints counts and percentages on one line", "[io][map_score]") {
   MapScore s;
   s.cells_evaluated = 200;
+  s.truth_non_traversable = 40;
   s.wrong = 5;
   s.unknown = 10;
   s.false_traversable = 1;
   s.false_non_traversable = 4;
   const std::string line = travd::format_score(s);
   CHECK(line ==
-        "evaluated 200 cells: wrong 2.50% (5), unknown 5.00% (10), false traversable 0.50% (1), "
-        "false non-traversable 2.00% (4)");
+        "evaluated 200 cells (40 non-traversable): wrong 2.50% (5), unknown 5.00% (10), false traversable "
+        "0.50% of all cells (1), false traversable of obstacles 2.50% (1 of 40), false non-traversable 2.00% (4)");
 }

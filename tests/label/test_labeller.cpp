@@ -269,3 +269,58 @@ TEST_CASE("no traversable verdict next to a column cut by the image border", "[l
   CHECK(at(1, 21).label == Traversability::kNonTraversable);  // a step is evidence anyway
   CHECK(at(1, 21).conclusive);
 }
+
+// Boundaries exactly at the limits (issue 9: a '>' turned into '>=' must fail
+// here). The paper: a step of z_max is one "the vehicle can climb" (Eq. 7's
+// test is "larger than z_max"), and an obstacle is discarded when its gap to
+// the one below is "larger than the height of the platform" -- so a step of
+// exactly max_step_m is traversable and a gap of exactly robot_height_m
+// blocks. Heights are dyadic (exact in float) so "exactly" is exact: every
+// cell's mean z is the plane's z to the last bit.
+TEST_CASE("a step of exactly max_step_m is climbable, one 1/64 m higher is not", "[label][step][boundary]") {
+  LabelConfig config;
+  config.max_step_m = 0.125;
+  config.max_slope_deg = 89.9;  // no riser here, but keep the slope rule out of it
+  const auto two_levels = [](double height_m) {
+    Cloud cloud;
+    travd::test::add_plane(cloud, -1.0, 0.0, -0.5, 0.5, 0.0);
+    travd::test::add_plane(cloud, 0.0, 1.0, -0.5, 0.5, height_m);
+    return cloud;
+  };
+  {
+    const Labelled at = run(two_levels(0.125), config);
+    // The lower column sees a higher neighbour (nb_hi - own min) and the upper
+    // one a lower neighbour (own max - nb_lo): both comparisons at equality.
+    CHECK_FALSE(at.non_traversable(-1, 0));
+    CHECK_FALSE(at.non_traversable(0, 0));
+    CHECK(at.count_non_traversable() == 0);
+  }
+  {
+    const Labelled above = run(two_levels(0.125 + 1.0 / 64.0), config);
+    CHECK(above.non_traversable(-1, 0));
+    CHECK(above.non_traversable(0, 0));
+  }
+}
+
+TEST_CASE("a free gap of exactly robot_height_m blocks, one 1/64 m taller does not", "[label][height][boundary]") {
+  LabelConfig config;
+  config.robot_height_m = 0.5;
+  const auto gap = [](double ceiling_m) {
+    Cloud cloud;
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.0);
+    travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, ceiling_m);
+    return cloud;
+  };
+  {
+    const Labelled at = run(gap(0.5), config);
+    REQUIRE(at.at(10, 10) != nullptr);
+    CHECK(at.at(10, 10)->kept_cells == 2);  // the ceiling is kept: it can touch the robot
+    CHECK(at.non_traversable(10, 10));
+    CHECK((at.at(10, 10)->reasons & travd::kReasonOverhang) != 0);
+  }
+  {
+    const Labelled above = run(gap(0.5 + 1.0 / 64.0), config);
+    CHECK(above.at(10, 10)->kept_cells == 1);
+    CHECK(above.count_non_traversable() == 0);
+  }
+}

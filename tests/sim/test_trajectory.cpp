@@ -70,3 +70,33 @@ TEST_CASE("sim trajectory: a turn adds the centripetal acceleration", "[sim][tra
   CHECK(s.specific_force_cam_mps2.x() == Approx(-centripetal));
   CHECK(s.specific_force_cam_mps2.y() == Approx(-9.81));
 }
+
+TEST_CASE("sim trajectory: turn segments chain arcs and straights in order", "[sim][trajectory]") {
+  TrajectoryConfig arc;
+  arc.turn_rate_deg_s = 9.0;
+  TrajectoryConfig chained;
+  chained.segments = {{5.0, 9.0}, {2.0, 0.0}, {10.0, -9.0}};
+  // Inside the first segment the drive is the plain arc, to the last bit.
+  const auto a = trajectory_at(arc, 3.0);
+  const auto b = trajectory_at(chained, 3.0);
+  CHECK((a.camera_to_world.matrix() - b.camera_to_world.matrix()).norm() < 1e-12);
+  CHECK((a.specific_force_cam_mps2 - b.specific_force_cam_mps2).norm() < 1e-12);
+  // Then 2 s straight along the heading reached after 5 s (45 deg).
+  const Eigen::Vector3d end_of_arc = trajectory_at(arc, 5.0).camera_to_world.translation();
+  const auto straight = trajectory_at(chained, 6.0);
+  const Eigen::Vector3d expected = end_of_arc + 0.3 * Eigen::Vector3d(std::cos(45 * kDeg), std::sin(45 * kDeg), 0.0);
+  CHECK((straight.camera_to_world.translation() - expected).norm() < 1e-9);
+  CHECK(straight.specific_force_cam_mps2.x() == Approx(0.0).margin(1e-9));  // no turn: no side force
+  // The third segment turns right; after the segments the drive goes on straight (turn_rate_deg_s 0).
+  CHECK(trajectory_at(chained, 10.0).specific_force_cam_mps2.x() > 0.0);
+  const auto late_a = trajectory_at(chained, 17.0).camera_to_world;
+  const auto late_b = trajectory_at(chained, 18.0).camera_to_world;
+  CHECK((late_a.linear() - late_b.linear()).norm() < 1e-12);  // heading 45 - 90 = -45 deg, held
+  CHECK(late_b.linear().col(2).y() == Approx(-std::sin(45 * kDeg) * std::cos(20 * kDeg)));
+  // Continuous across the segment boundaries.
+  for (const double t : {5.0, 7.0, 17.0}) {
+    const Eigen::Vector3d before = trajectory_at(chained, t - 1e-6).camera_to_world.translation();
+    const Eigen::Vector3d after = trajectory_at(chained, t + 1e-6).camera_to_world.translation();
+    CHECK((before - after).norm() < 1e-6);
+  }
+}

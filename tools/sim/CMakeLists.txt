@@ -2,7 +2,7 @@
 # Headers are included as "sim/..." (tools/ is on the include path).
 add_library(travd_sim STATIC
   scene.cpp raycast.cpp trajectory.cpp renderer.cpp tum_writer.cpp ground_truth.cpp scenes.cpp simulation.cpp
-  wheel_odometry.cpp)
+  wheel_odometry.cpp random_scene.cpp random_objects.cpp)
 target_include_directories(travd_sim PUBLIC ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(travd_sim PUBLIC travd_label travd_io PRIVATE travd_eval travd_warnings)
 target_compile_features(travd_sim PUBLIC cxx_std_20)

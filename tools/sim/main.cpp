@@ -2,6 +2,7 @@
 // its ground-truth traversability map, in the TUM RGB-D layout.
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 #include <vector>
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
   bool no_noise = false;
   bool no_ground_truth = false;
 
-  app.add_option("--scene", scene_name, "Scene: lab, niche or catacomb")
+  app.add_option("--scene", scene_name, "Scene: lab, niche, catacomb or random (seeded, see --scene-seed)")
       ->check(CLI::IsMember(travd::sim::scene_names()))
       ->capture_default_str();
   app.add_option("--out", out_dir, "Output directory (created when missing; files in it are overwritten)")
@@ -32,6 +33,9 @@ int main(int argc, char** argv) {
   app.add_option("--frames", config.frames, "Number of frames (default: the scene's whole pass)")
       ->check(CLI::Range(1, 100000));
   app.add_option("--seed", config.seed, "Noise seed")->capture_default_str();
+  std::uint64_t scene_seed = 0;
+  auto* scene_seed_option =
+      app.add_option("--scene-seed", scene_seed, "Layout seed of --scene random (default: --seed)");
   auto* rate = app.add_option("--rate-hz", rate_hz, "Frame rate, Hz (default 30)")->check(CLI::Range(0.1, 1000.0));
   auto* speed =
       app.add_option("--speed-mps", speed_mps, "Driving speed, m/s (default 0.3)")->check(CLI::Range(0.0, 5.0));
@@ -71,7 +75,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    travd::sim::SceneSetup setup = travd::sim::make_scene(scene_name);
+    travd::sim::SceneSetup setup = travd::sim::make_scene(scene_name, *scene_seed_option ? scene_seed : config.seed);
     if (*rate) setup.trajectory.rate_hz = rate_hz;
     if (*speed) setup.trajectory.speed_mps = speed_mps;
     if (*height) setup.trajectory.camera_height_m = camera_height_m;

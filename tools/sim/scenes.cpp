@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "sim/random.hpp"
+#include "sim/random_scene.hpp"
 
 namespace travd::sim {
 namespace {
@@ -118,13 +119,14 @@ SceneSetup catacomb() {
 
 }  // namespace
 
-std::vector<std::string> scene_names() { return {"lab", "niche", "catacomb"}; }
+std::vector<std::string> scene_names() { return {"lab", "niche", "catacomb", "random"}; }
 
-SceneSetup make_scene(const std::string& name) {
+SceneSetup make_scene(const std::string& name, std::uint64_t layout_seed) {
   if (name == "lab") return lab();
   if (name == "niche") return niche();
   if (name == "catacomb") return catacomb();
-  throw InputError("--scene", "unknown scene '" + name + "' (lab, niche, catacomb)");
+  if (name == "random") return make_random_scene(layout_seed).setup;
+  throw InputError("--scene", "unknown scene '" + name + "' (lab, niche, catacomb, random)");
 }
 
 }  // namespace travd::sim

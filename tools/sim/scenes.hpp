@@ -10,13 +10,17 @@
 //             a raised section that ends in a 12 cm step down, beyond which a
 //             ramp leads to a landing and a low niche (0.42 m clearance over a
 //             bench) opens in the left wall.
+//   random    a seeded random scene and turning drive (random_scene.hpp);
+//             layout_seed picks it, the fixed scenes ignore it.
 // Overhangs lower than the robot have their underside above the camera, the
 // only way the daemon can see them (see scenes.cpp).
 //
-// Contract: the geometry is fixed (it never depends on the noise seed).
+// Contract: the geometry never depends on the noise seed; a random scene's
+// is a function of layout_seed alone.
 // Unknown names throw InputError naming the option.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,6 +37,6 @@ struct SceneSetup {
 };
 
 std::vector<std::string> scene_names();
-SceneSetup make_scene(const std::string& name);
+SceneSetup make_scene(const std::string& name, std::uint64_t layout_seed = 1);
 
 }  // namespace travd::sim

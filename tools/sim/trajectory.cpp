@@ -1,5 +1,6 @@
 #include "sim/trajectory.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -7,6 +8,19 @@ namespace travd::sim {
 namespace {
 
 double radians(double deg) { return deg * std::numbers::pi / 180.0; }
+
+// Drives dt_s at speed v and turn rate omega from (xy, heading).
+void advance(Eigen::Vector2d& xy, double& heading, double v, double omega, double dt_s) {
+  const double heading0 = heading;
+  heading = heading0 + omega * dt_s;
+  if (std::abs(omega) < 1e-12) {
+    xy += v * dt_s * Eigen::Vector2d(std::cos(heading0), std::sin(heading0));
+  } else {
+    // Integral of v * (cos h, sin h) with h = h0 + omega t.
+    const double radius_m = v / omega;
+    xy += radius_m * Eigen::Vector2d(std::sin(heading) - std::sin(heading0), std::cos(heading0) - std::cos(heading));
+  }
+}
 
 }  // namespace
 
@@ -28,18 +42,23 @@ Eigen::Matrix3d camera_rotation(double heading_rad, double pitch_down_rad) {
 }
 
 TrajectorySample trajectory_at(const TrajectoryConfig& config, double elapsed_s) {
-  const double heading0 = radians(config.start_heading_deg);
-  const double omega = radians(config.turn_rate_deg_s);
-  const double heading = heading0 + omega * elapsed_s;
   const double v = config.speed_mps;
-
   Eigen::Vector2d xy = config.start_xy_m;
-  if (std::abs(omega) < 1e-12) {
-    xy += v * elapsed_s * Eigen::Vector2d(std::cos(heading0), std::sin(heading0));
-  } else {
-    // Integral of v * (cos h, sin h) with h = h0 + omega t.
-    const double radius_m = v / omega;
-    xy += radius_m * Eigen::Vector2d(std::sin(heading) - std::sin(heading0), std::cos(heading0) - std::cos(heading));
+  double heading = radians(config.start_heading_deg);
+  double omega = radians(config.turn_rate_deg_s);
+  double remaining_s = elapsed_s;
+  // Each segment in closed form; the turn rate of the segment holding
+  // elapsed_s is the one whose centripetal acceleration the sensor feels.
+  for (const TurnSegment& segment : config.segments) {
+    omega = radians(segment.turn_rate_deg_s);
+    const double dt = std::min(remaining_s, segment.duration_s);
+    advance(xy, heading, v, omega, dt);
+    remaining_s -= dt;
+    if (remaining_s <= 0.0) break;
+  }
+  if (remaining_s > 0.0) {
+    omega = radians(config.turn_rate_deg_s);
+    advance(xy, heading, v, omega, remaining_s);
   }
 
   TrajectorySample sample;

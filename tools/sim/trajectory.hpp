@@ -1,6 +1,6 @@
-// The simulated robot's drive: constant speed along a straight line or a
-// circular arc (constant turn rate), with a depth camera rigidly mounted at a
-// fixed height and pitch.
+// The simulated robot's drive: constant speed along a straight line, a
+// circular arc (constant turn rate) or a chain of arcs and straights (turn
+// segments), with a depth camera rigidly mounted at a fixed height and pitch.
 //
 // Contract: world frame z up, metres, seconds. The robot's heading is measured
 // from world +x towards +y. Poses are the camera optical frame (x right, y
@@ -10,18 +10,27 @@
 // pointing up. Pure functions of the configuration and time.
 #pragma once
 
+#include <vector>
+
 #include "core/types.hpp"
 
 namespace travd::sim {
 
 inline constexpr double kGravityMps2 = 9.81;
 
+// duration_s of driving at a constant turn rate (0: straight).
+struct TurnSegment {
+  double duration_s = 0.0;
+  double turn_rate_deg_s = 0.0;
+};
+
 struct TrajectoryConfig {
   Eigen::Vector2d start_xy_m = Eigen::Vector2d::Zero();
   double start_heading_deg = 0.0;
   double ground_z_m = 0.0;  // level of the surface the robot drives on
   double speed_mps = 0.3;
-  double turn_rate_deg_s = 0.0;  // > 0 turns left
+  double turn_rate_deg_s = 0.0;  // > 0 turns left; after the segments, or throughout without them
+  std::vector<TurnSegment> segments;  // driven first, in order
   double camera_height_m = 0.55;  // above ground_z_m
   double camera_pitch_down_deg = 20.0;
   double rate_hz = 30.0;
