@@ -16,14 +16,14 @@ set_tests_properties(e2e_accuracy_lab_320 PROPERTIES LABELS e2e TIMEOUT 900)
 
 # Issue 9: the first three rows of the 20-scene report (README; run by hand,
 # not in ctest), 320x240, 150 frames each. Limits: the figures measured on
-# them (2026-12-18: mean / worst wrong 1.43 / 2.06 %, unknown 8.90 / 10.52 %,
-# obstacles called traversable 12.64 / 17.16 %) plus the margins of
+# them (2026-12-18, with the fused heights: mean / worst wrong 1.41 / 2.01 %, unknown 8.29 / 9.99 %,
+# obstacles called traversable 11.91 / 16.28 %) plus the margins of
 # accuracy.sh (0.3, 0.5 points; 1 point for the obstacles, ~10 cells a scene).
 add_test(NAME e2e_random_scenes_320
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/random_scenes.sh $<TARGET_FILE:travd-sim> $<TARGET_FILE:travd>
                  ${CMAKE_CURRENT_BINARY_DIR}/random_320 --seeds 1-3 --size 320x240 --frames 150
-                 --max-mean-wrong 1.73 --max-worst-wrong 2.36 --max-mean-unknown 9.40 --max-worst-unknown 11.02
-                 --max-mean-ft-obstacles 13.64 --max-worst-ft-obstacles 18.16)
+                 --max-mean-wrong 1.71 --max-worst-wrong 2.31 --max-mean-unknown 8.79 --max-worst-unknown 10.49
+                 --max-mean-ft-obstacles 12.91 --max-worst-ft-obstacles 17.28)
 set_tests_properties(e2e_random_scenes_320 PROPERTIES LABELS e2e TIMEOUT 900)
 
 # Issue 8: the map from travd's own poses refining a poor wheel-odometry
