@@ -9,7 +9,8 @@
 #     pipeline has a free slot, so frames dropped stays 0;
 #   - maps keep coming: the shm map sequence and the UDP receiver both advance
 #     in every sample interval; the status socket answers every request;
-#   - a clean stop: SIGTERM gives exit 0 and a map marked WRITER_STOPPED.
+#   - a clean stop: SIGTERM gives exit 0, and the attached reader sees the map
+#     marked WRITER_STOPPED (the stop unlinks the name).
 # Prints one "soak: ..." summary line; exit status 0 when every criterion holds.
 #
 # usage: tests/soak/soak.sh BUILD_DIR [--seconds N] [--warmup-s N] [--sample-s N] [--rss-spread-kib N]
@@ -79,7 +80,7 @@ travd_pid=$!
 pids+=($travd_pid)
 for _ in $(seq 300); do [[ -S $work/status.sock ]] && break; sleep 0.1; done
 [[ -S $work/status.sock ]] || { echo "soak: the daemon did not open its status socket" >&2; cat "$work/travd.log" >&2; exit 1; }
-"$shm_read" "$shm" --watch --interval-ms 200 >/dev/null 2>"$work/shm_read.err" &
+"$shm_read" "$shm" --watch --interval-ms 200 >"$work/shm_watch.txt" 2>"$work/shm_read.err" &
 pids+=($!)
 
 rss_kib() { awk '/^VmRSS:/ {print $2}' "/proc/$travd_pid/status"; }
@@ -123,7 +124,9 @@ set +e
 wait "$travd_pid"
 exit_code=$?
 set -e
-stopped=$("$shm_read" "$shm" --once 2>&1 | grep -ci 'writer stopped' || true)
+# A clean stop unlinks the name: the reader attached all along sees the stop.
+sleep 1
+stopped=$(grep -c 'STOPPED' "$work/shm_watch.txt" || true)
 rm -f "/dev/shm${shm}"
 
 [[ -n $rss_base ]] || { echo "soak: --seconds must exceed --warmup-s + --sample-s" >&2; exit 2; }

@@ -99,7 +99,9 @@ rc=$?
 check reader_shm "user reader (group travd) reads the map: rc $rc, $(grep -m 1 map_sequence <<<"$out")" [ $rc -eq 0 ]
 out=$(runuser -u reader -- travctl --socket "$sock" status 2>&1)
 rc=$?
-status_ok() { ((rc == 0)) && grep -q '"state"' <<<"$out"; }
+# travctl status: 0 healthy, 1 degraded (under emulation the daemon overruns),
+# 2 cannot connect; the reader got the document either way but 2.
+status_ok() { ((rc == 0 || rc == 1)) && grep -q '"state": *"running"' <<<"$out"; }
 check reader_status "user reader: travctl status rc $rc, $(grep -o '"state": *"[a-z_]*"' <<<"$out" | head -n 1)" status_ok ||
   say_output "$(head -c 400 <<<"$out")"
 out=$(runuser -u outsider -- travd-shm-read "$shm" --once 2>&1)

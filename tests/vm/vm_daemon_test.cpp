@@ -673,6 +673,12 @@ int main(int argc, char** argv) {
                                  num(kStaleAfterS) + ")"
                            : "POSE_UNRELIABLE not set within 1 s") +
               "; now " + describe(map.header()));
+    // Under emulation, on a busy host, a map can take longer than the rest of
+    // that second: wait for the next one (up to 5 s), still flagged.
+    for (const double until_s = now_s() + 5.0;
+         now_s() < until_s && !(map.read() && map.header().map_sequence > sequence_at_flag);) {
+      sleep_s(0.02);
+    }
     check(map.header().map_sequence > sequence_at_flag && sequence_at_flag > 0, "flagged maps still published",
           "map_sequence " + num(sequence_at_flag) + " -> " + num(map.header().map_sequence));
     bool reason_listed = false;
@@ -780,8 +786,14 @@ int main(int argc, char** argv) {
     } else {
       check(false, "garbage counted", "no status: " + why);
     }
-    sleep_s(0.5);
-    map.read();
+    // Up to 5 s for the next unflagged map (emulation on a busy host).
+    for (const double until_s = now_s() + 5.0; now_s() < until_s;) {
+      sleep_s(0.05);
+      if (map.read() && map.header().map_sequence > sequence_before &&
+          (map.header().degraded_bits & TRAVD_SHM_DEGRADED_POSE_UNRELIABLE) == 0) {
+        break;
+      }
+    }
     check(!died() && map.header().map_sequence > sequence_before &&
               (map.header().degraded_bits & TRAVD_SHM_DEGRADED_POSE_UNRELIABLE) == 0,
           "daemon keeps publishing after garbage",
