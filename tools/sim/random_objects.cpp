@@ -26,6 +26,13 @@ struct Builder {
   void block(double u0, double u1, double v0, double v1, double top_m) {
     if (c.base_z_m + top_m > kMinBoxM) out.boxes.push_back(f.box(u0, u1, v0, v1, 0.0, c.base_z_m + top_m));
   }
+  // A solid block centred across the drive direction, its depth, width and
+  // top drawn in that order from the given ranges, and its footprint.
+  void solid(SimRandom& rng, double d0, double d1, double w0, double w1, double top0, double top1) {
+    const double d = uniform(rng, d0, d1), w = uniform(rng, w0, w1);
+    block(0, d, -w / 2, w / 2, uniform(rng, top0, top1));
+    footprint(0, d, -w / 2, w / 2);
+  }
   void hole(double u0, double u1, double v0, double v1) {
     PlacedObject h{out.placed.kind, {}, {}};
     f.rect(u0, u1, v0, v1, h.min_xy_m, h.max_xy_m);
@@ -37,15 +44,11 @@ void build(Builder& b, ObjectKind kind, SimRandom& rng) {
   const double base = b.c.base_z_m;
   switch (kind) {
     case ObjectKind::kBox: {
-      const double d = uniform(rng, 0.2, 0.6), w = uniform(rng, 0.2, 0.6);
-      b.block(0, d, -w / 2, w / 2, uniform(rng, 0.15, 0.8));
-      b.footprint(0, d, -w / 2, w / 2);
+      b.solid(rng, 0.2, 0.6, 0.2, 0.6, 0.15, 0.8);
       break;
     }
     case ObjectKind::kCurb: {
-      const double d = uniform(rng, 0.1, 0.3), w = uniform(rng, 0.6, 1.5);
-      b.block(0, d, -w / 2, w / 2, uniform(rng, 0.05, 0.20));
-      b.footprint(0, d, -w / 2, w / 2);
+      b.solid(rng, 0.1, 0.3, 0.6, 1.5, 0.05, 0.20);
       break;
     }
     case ObjectKind::kRamp: {
@@ -104,9 +107,7 @@ void build(Builder& b, ObjectKind kind, SimRandom& rng) {
       break;
     }
     case ObjectKind::kCounter: {
-      const double d = uniform(rng, 0.5, 0.7), w = uniform(rng, 0.8, 2.0);
-      b.block(0, d, -w / 2, w / 2, uniform(rng, 0.7, 0.9));
-      b.footprint(0, d, -w / 2, w / 2);
+      b.solid(rng, 0.5, 0.7, 0.8, 2.0, 0.7, 0.9);
       break;
     }
     case ObjectKind::kNarrowGap: {
