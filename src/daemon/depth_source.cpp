@@ -12,6 +12,16 @@
 namespace travd::daemon {
 namespace {
 
+// The recording's mean frame period (1/30 s for a single frame).
+double mean_frame_period_s(const TumSequence& sequence) {
+  if (sequence.size() < 2) return 1.0 / 30.0;
+  const double span_s = sequence.frame(sequence.size() - 1).timestamp_s - sequence.frame(0).timestamp_s;
+  return span_s / static_cast<double>(sequence.size() - 1);
+}
+
+}  // namespace
+namespace {
+
 std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
 // Absolute sleep on CLOCK_MONOTONIC: immune to the drift a chain of relative
@@ -62,15 +72,11 @@ ReplayDepthSource::ReplayDepthSource(const TravdConfig& config)
   if (sequence_.size() == 0) throw InputError(sequence_.directory() + "/depth.txt", "lists no depth frames");
   error_.reserve(512);
   reported_bad_.assign(sequence_.size(), false);
+  frame_period_s_ = mean_frame_period_s(sequence_);
+  frame_period_ns_ = to_ns(frame_period_s_);
 }
 
 void ReplayDepthSource::start() { start_ns_ = monotonic_now_ns(); }
-
-double ReplayDepthSource::frame_period_s() const {
-  if (sequence_.size() < 2) return 1.0 / 30.0;
-  const double span_s = sequence_.frame(sequence_.size() - 1).timestamp_s - sequence_.frame(0).timestamp_s;
-  return span_s / static_cast<double>(sequence_.size() - 1);
-}
 
 NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds timeout) noexcept {
   if (next_index_ >= sequence_.size()) {
@@ -81,7 +87,7 @@ NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
     }
     // The next pass starts one mean frame period after the last frame.
     const double span_s = sequence_.frame(sequence_.size() - 1).timestamp_s - sequence_.frame(0).timestamp_s;
-    pass_offset_ns_ += to_ns(span_s + frame_period_s());
+    pass_offset_ns_ += to_ns(span_s + frame_period_s_);
     next_index_ = 0;
     passes_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -118,7 +124,7 @@ NextResult ReplayDepthSource::next(FrameSlot& slot, std::chrono::nanoseconds tim
     // rate): the frames still come, late; counted and shown, not stale.
     const std::int64_t behind_ns = monotonic_now_ns() - due_ns;
     behind_ns_.store(behind_ns, std::memory_order_relaxed);
-    if (behind_ns > to_ns(frame_period_s())) late_frames_.fetch_add(1, std::memory_order_relaxed);
+    if (behind_ns > frame_period_ns_) late_frames_.fetch_add(1, std::memory_order_relaxed);
   }
   slot.gravity_cam = frame.gravity_cam;
   slot.ground_truth = frame.camera_to_world;

@@ -80,7 +80,8 @@ class ReplayDepthSource final : public DepthSource {
   [[nodiscard]] const TumSequence& sequence() const { return sequence_; }
 
  private:
-  [[nodiscard]] double frame_period_s() const;  // the recording's mean
+  double frame_period_s_ = 0.0;  // the recording's mean, fixed at construction
+  std::int64_t frame_period_ns_ = 0;
   TumSequence sequence_;
   bool realtime_;
   bool loop_;
