@@ -16,7 +16,7 @@ set_tests_properties(app_bench_command PROPERTIES LABELS replay TIMEOUT 600)
 add_test(NAME app_version_everywhere
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version.sh $<TARGET_FILE:travd> $<TARGET_FILE:travctl>
                  $<TARGET_FILE:travd-shm-read> ${PROJECT_VERSION} ${CMAKE_CURRENT_BINARY_DIR}/version_work)
-set_tests_properties(app_version_everywhere PROPERTIES LABELS unit TIMEOUT 60)
+set_tests_properties(app_version_everywhere PROPERTIES LABELS replay TIMEOUT 60)
 
 # replay --frames-out and the final map.png, read back pixel by pixel.
 travd_test(frames_out SOURCES test_frames_out.cpp DEPS travd_io LABELS replay)
