@@ -10,7 +10,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
-[[ -x $build/src/app/travd ]] || { echo "install: build first (scripts/demo.sh builds $build)"; exit 2; }
+[[ -f $build/CMakeCache.txt ]] || { echo "install: configure first (scripts/demo.sh configures $build)"; exit 2; }
+cmake --build "$build" -j"$(nproc)" --target travd_installed
 cmake --install "$build" --prefix /usr/local --component travd
 if [[ ! -f /etc/travd/robot.toml ]]; then
   cmake --install "$build" --component config

@@ -7,10 +7,15 @@ add_subdirectory(travd-odom-send)
 
 # `cmake --install BUILD` (scripts/install.sh): the daemon and the tools the
 # robot's operators use, plus the public C headers controllers compile against.
+# `travd_installed` builds exactly what is installed, so scripts/install.sh
+# works after any partial build (scripts/demo.sh builds only what it runs).
 include(GNUInstallDirs)
+add_custom_target(travd_installed)
+add_dependencies(travd_installed travd)
 foreach(tool travctl travd-shm-read travd-udp-recv travd-odom-send canimu_send)
   if(TARGET ${tool})
     install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    add_dependencies(travd_installed ${tool})
   endif()
 endforeach()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/travd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}

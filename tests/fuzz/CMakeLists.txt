@@ -5,14 +5,26 @@
 #   fuzz_<target>         fuzzes for TRAVD_FUZZ_SECONDS from those inputs
 set(TRAVD_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs in the suite")
 
-# travd_fuzz(NAME SOURCES src/... LIBS ...): fuzz_NAME from its harness and
-# exactly the travd sources it links against (their closure, found with nm),
-# not the stage libraries: those would build most of src/ (the config
-# library pulls in the pipeline, odometry and every output) and the fuzz
-# stage must stay within its few minutes on two cores.
+# travd_fuzz(NAME SOURCES src/... [SOURCES_OF travd_STAGE...] LIBS ...):
+# fuzz_NAME from its harness and exactly the travd sources it links against
+# (their closure, found with nm), not the stage libraries: those would build
+# most of src/ (the config library pulls in the pipeline, odometry and every
+# output) and the fuzz stage must stay within its few minutes on two cores.
+# SOURCES_OF takes a small stage library's own source list (not a copy of
+# it), so a file added to that stage cannot leave a fuzz target unlinked.
 function(travd_fuzz name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;SOURCES_OF;LIBS" ${ARGN})
   list(TRANSFORM ARG_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
+  foreach(stage IN LISTS ARG_SOURCES_OF)
+    get_target_property(stage_sources ${stage} SOURCES)
+    get_target_property(stage_dir ${stage} SOURCE_DIR)
+    foreach(source IN LISTS stage_sources)
+      if(NOT IS_ABSOLUTE ${source})
+        set(source ${stage_dir}/${source})
+      endif()
+      list(APPEND ARG_SOURCES ${source})
+    endforeach()
+  endforeach()
   add_executable(fuzz_${name} fuzz_${name}.cpp ${ARG_SOURCES})
   target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
   target_link_libraries(fuzz_${name} PRIVATE Eigen3::Eigen ${ARG_LIBS} travd_warnings)
@@ -34,14 +46,14 @@ pkg_check_modules(SOCKETCAN REQUIRED IMPORTED_TARGET libsocketcan)
 travd_fuzz(can_frames SOURCES src/acquire/can_imu.cpp src/acquire/xsens_can.cpp LIBS PkgConfig::SOCKETCAN)
 travd_fuzz(odometry_datagram SOURCES src/pose/odometry_datagram.cpp src/core/crc32.cpp)
 travd_fuzz(map_reassembler SOURCES src/udp/map_reassembler.cpp src/udp/map_wire.cpp src/core/crc32.cpp
-  src/fuse/cell_summary.cpp src/fuse/map_window.cpp src/fuse/traversability_map.cpp)
+  SOURCES_OF travd_fuse)
 travd_fuzz(status_request SOURCES src/status/status_server.cpp LIBS nlohmann_json::nlohmann_json)
 # The config needs one validation function each of normals.cpp and
 # shm_map.cpp, and what those files reference.
 travd_fuzz(config SOURCES src/config/config.cpp src/config/config_table.cpp src/core/axis_permutation.cpp
   src/normals/normals.cpp src/normals/normals_avx2.cpp src/shm/shm_map.cpp
-  src/fuse/cell_summary.cpp src/fuse/map_window.cpp src/fuse/traversability_map.cpp
-  LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  SOURCES_OF travd_fuse
+  LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json travd_version)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/normals/normals_avx2.cpp TARGET_DIRECTORY fuzz_config
   PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 travd_fuzz(tum_sequence SOURCES src/acquire/tum_sequence.cpp src/io/png.cpp src/core/geometry.cpp LIBS PkgConfig::PNG)
