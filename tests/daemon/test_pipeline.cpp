@@ -104,10 +104,6 @@ class MemoryDepthSource final : public DepthSource {
     int frames_to_serve = -1;  // then kNothing forever; -1 = endless
     bool paced = true;         // 30 Hz; false: as fast as the pipeline takes frames
     bool upside_down_gravity = false;  // what a wrongly mapped accelerometer reports
-    // Frames [absurd_from, absurd_from + absurd_count) carry a ground truth
-    // 1e300 m away: a pose no map window can be placed at.
-    int absurd_from = -1;
-    int absurd_count = 0;
     bool streaming_after_last = false;  // a camera that streams but delivers nothing more
     // Frames stamped this long before they are handed over: a replay running
     // behind its recording's schedule.
@@ -153,10 +149,7 @@ class MemoryDepthSource final : public DepthSource {
     slot.arrival_time_ns = slot.capture_time_ns;
     slot.gravity_cam = gravity_cam_;
     slot.ground_truth = poses_[i];
-    const int n = served_.load();
-    if (options_.absurd_from >= 0 && n >= options_.absurd_from && n < options_.absurd_from + options_.absurd_count) {
-      slot.ground_truth->translation().x() = 1e300;
-    }
+    if (absurd_.load()) slot.ground_truth->translation().x() = 1e300;
     served_.fetch_add(1);
     return NextResult::kFrame;
   }
@@ -167,6 +160,10 @@ class MemoryDepthSource final : public DepthSource {
   [[nodiscard]] const char* name() const noexcept override { return "memory"; }
 
   void hang(bool on) { hang_.store(on); }
+  // While on, frames carry a ground truth 1e300 m away: a pose no map window
+  // can be placed at. Switched by the test, not by a frame count, because
+  // a slow (sanitised) pipeline drops most frames under its kNewest policy.
+  void absurd(bool on) { absurd_.store(on); }
   [[nodiscard]] bool inside_hang() const { return inside_hang_.load(); }
 
  private:
@@ -179,6 +176,7 @@ class MemoryDepthSource final : public DepthSource {
   std::atomic<int> served_{0};
   std::atomic<bool> hang_{false};
   std::atomic<bool> inside_hang_{false};
+  std::atomic<bool> absurd_{false};
 };
 
 TravdConfig test_config(const std::string& shm_name) {
@@ -509,23 +507,16 @@ TEST_CASE("pipeline: a pose no window can be placed at holds the window, flagged
   // the absurd frames' drop edges had cell indices of INT_MIN and the
   // neighbour offsets overflowed. Cells beyond the index range are skipped now
   // (grid::kMaxCellIndex; tests/label, tests/grid).
-#if defined(__SANITIZE_ADDRESS__)
-  // KNOWN DEFECT, open in issue 11's successor note: the UBSan abort is gone,
-  // but in the ASan + UBSan (Debug) build the window_held bit is still not
-  // seen within 120 s (clean-clone run 2026-12-18); it passes in the -Werror
-  // and TSan builds. Until the cause is found the test runs there only.
-  SUCCEED("skipped under AddressSanitizer: known defect");
-  return;
-#endif
   const std::string shm = unique_shm_name("held");
   TravdConfig config = test_config(shm);
-  MemoryDepthSource::Options options;
-  options.absurd_from = 20;
-  options.absurd_count = 15;
+  auto owned = std::make_unique<MemoryDepthSource>(MemoryDepthSource::Options{});
+  MemoryDepthSource* source = owned.get();
   CaptureStderr log;
-  Daemon daemon(config, travd::to_toml(config), std::make_unique<MemoryDepthSource>(options));
+  Daemon daemon(config, travd::to_toml(config), std::move(owned));
   daemon.start();
   ShmReader reader(shm);
+  REQUIRE(run_until(daemon, [&] { return reader.header().map_sequence >= 3; }, 120s));
+  source->absurd(true);
   travd_shm_header held{};
   REQUIRE(run_until(daemon, [&] {
     held = reader.header();
@@ -538,20 +529,24 @@ TEST_CASE("pipeline: a pose no window can be placed at holds the window, flagged
   const nlohmann::json during = daemon.status();
   CHECK(during["degraded"]["reasons"].dump().find("window_held") != std::string::npos);
   // Maps keep coming while held, and the flag goes once the pose is placeable again.
+  REQUIRE(run_until(daemon, [&] { return reader.header().map_sequence >= held.map_sequence + 2; }, 120s));
+  CHECK((reader.header().degraded_bits & TRAVD_SHM_DEGRADED_WINDOW_HELD) != 0);
+  source->absurd(false);
   travd_shm_header after{};
   REQUIRE(run_until(daemon, [&] {
     after = reader.header();
-    return after.map_sequence > held.map_sequence && (after.degraded_bits & TRAVD_SHM_DEGRADED_WINDOW_HELD) == 0 &&
-           (frames_processed(daemon) > 40);
+    return after.map_sequence > held.map_sequence && (after.degraded_bits & TRAVD_SHM_DEGRADED_WINDOW_HELD) == 0;
   }, 120s));
   const nlohmann::json status = daemon.status();
   daemon.stop();
+  // Each held map is counted once in publish_errors, and the episode is
+  // logged once at each end; the end line says how many maps were held.
   const std::uint64_t errors = status["frames"]["publish_errors"].get<std::uint64_t>();
-  CHECK(errors >= 1);
-  CHECK(errors <= 15);  // one per held map: the absurd frames that got through
+  CHECK(errors >= 3);
   const std::string text = log.text();
   CHECK(occurrences(text, "cannot place the map window") == 1);
   CHECK(occurrences(text, "map window follows the camera again") == 1);
+  CHECK(text.find("after " + std::to_string(errors) + " maps held") != std::string::npos);
 }
 
 TEST_CASE("pipeline: frames that keep coming late are not stale input", "[daemon][pipeline]") {
