@@ -24,6 +24,26 @@ include(\"${CMAKE_CURRENT_LIST_DIR}/install_unit.cmake\")")
 # unit's ExecStart names it).
 install(FILES ${PROJECT_SOURCE_DIR}/config/robot.toml DESTINATION /etc/travd COMPONENT config)
 
+# A manual page per installed program, from its own --help and --version
+# (packaging/man_page.sh, help2man): built with the programs, installed with them.
+find_program(TRAVD_HELP2MAN help2man)
+if(TRAVD_HELP2MAN)
+  set(man_pages "")
+  foreach(program IN LISTS TRAVD_INSTALLED_PROGRAMS)
+    set(page ${PROJECT_BINARY_DIR}/man/${program}.1.gz)
+    add_custom_command(OUTPUT ${page}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${PROJECT_BINARY_DIR}/man
+      COMMAND ${CMAKE_CURRENT_LIST_DIR}/man_page.sh $<TARGET_FILE:${program}> 1 ${page}
+      DEPENDS ${program} ${CMAKE_CURRENT_LIST_DIR}/man_page.sh VERBATIM)
+    list(APPEND man_pages ${page})
+  endforeach()
+  add_custom_target(travd_man_pages ALL DEPENDS ${man_pages})
+  add_dependencies(travd_installed travd_man_pages)
+  install(FILES ${man_pages} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT travd)
+else()
+  message(STATUS "help2man not found: no manual pages (scripts/install-deps.sh installs it)")
+endif()
+
 set(TRAVD_CHANGELOG ${PROJECT_BINARY_DIR}/packaging/changelog)
 string(TIMESTAMP TRAVD_CHANGELOG_DATE "%a, %d %b %Y %H:%M:%S +0000" UTC)  # honours SOURCE_DATE_EPOCH
 configure_file(${CMAKE_CURRENT_LIST_DIR}/debian/changelog.in ${TRAVD_CHANGELOG} @ONLY)

@@ -2,7 +2,8 @@
 # Installs every Debian 12 package travd needs to build, test and run.
 # clang-14 + libfuzzer-14-dev build the libFuzzer targets (tests/fuzz; the
 # rest of the project builds with GCC). dpkg-dev, file, lintian, shellcheck:
-# the Debian package (CPack's DEB generator and its checks); debootstrap: the
+# the Debian package (CPack's DEB generator and its checks); help2man: the
+# manual pages, from each program's --help; debootstrap: the
 # Debian 12 root its systemd VM test boots (README "Debian package").
 # Idempotent: does nothing (and needs no network) when all are present.
 set -euo pipefail
@@ -14,7 +15,7 @@ packages=(
   libfreenect-dev libsocketcan-dev libsystemd-dev
   qemu-system-x86 busybox-static can-utils cpio
   python3
-  dpkg-dev file lintian shellcheck debootstrap
+  dpkg-dev file lintian shellcheck debootstrap help2man
   clang-14 libfuzzer-14-dev
 )
 

@@ -12,10 +12,14 @@ add_test(NAME app_bench_command
                  ${CMAKE_CURRENT_BINARY_DIR}/bench-work ${TRAVD_TUM_FR1_XYZ_DIR})
 set_tests_properties(app_bench_command PROPERTIES LABELS replay TIMEOUT 600)
 
-# One version everywhere: the tools' --version and the daemon's first log line.
+# One version everywhere: every installed program's --version (and --help,
+# what its manual page is made of) and the daemon's first log line.
+set(installed_tools ${TRAVD_INSTALLED_PROGRAMS})
+list(REMOVE_ITEM installed_tools travd)
+list(TRANSFORM installed_tools REPLACE "^(.+)$" "$<TARGET_FILE:\\1>")
 add_test(NAME app_version_everywhere
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version.sh $<TARGET_FILE:travd> $<TARGET_FILE:travctl>
-                 $<TARGET_FILE:travd-shm-read> ${PROJECT_VERSION} ${CMAKE_CURRENT_BINARY_DIR}/version_work)
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/version.sh ${PROJECT_VERSION} ${CMAKE_CURRENT_BINARY_DIR}/version_work
+                 $<TARGET_FILE:travd> ${installed_tools})
 set_tests_properties(app_version_everywhere PROPERTIES LABELS replay TIMEOUT 60)
 
 # replay --frames-out and the final map.png, read back pixel by pixel.

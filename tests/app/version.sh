@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# version.sh TRAVD TRAVCTL SHM_READ VERSION WORKDIR
-# Every tool names the one version (project(VERSION) in CMakeLists.txt, plus
-# the git revision when built from a checkout), and so does the daemon's
-# first log line.
+# version.sh VERSION WORKDIR TRAVD [TOOL...]
+# Every installed program names the one version (project(VERSION) in
+# CMakeLists.txt, plus the git revision when built from a checkout), and so
+# does the daemon's first log line. Each also answers --help with exit 0 and
+# a first line "NAME: what it does" (its manual page is made of those two:
+# packaging/man_page.sh).
 set -uo pipefail
-travd=$1 travctl=$2 shm_read=$3 version=$4 work=$5
+version=$1 work=$2 travd=$3
+shift 3
 rm -rf "$work" && mkdir -p "$work"
 failures=0
 pattern="${version//./\\.}( \(git [^)]+\))?"
@@ -18,12 +21,16 @@ expect_line() {  # NAME REGEX LINE
   fi
 }
 
-for tool in "$travd" "$travctl" "$shm_read"; do
+for tool in "$travd" "$@"; do
   name=$(basename "$tool")
   out=$("$tool" --version 2>&1)
   code=$?
   [[ $code -eq 0 ]] || { echo "FAIL $name --version: exit $code"; failures=$((failures + 1)); }
   expect_line "$name --version" "$name $pattern" "$out"
+  out=$("$tool" --help 2>&1)
+  code=$?
+  [[ $code -eq 0 ]] || { echo "FAIL $name --help: exit $code"; failures=$((failures + 1)); }
+  expect_line "$name --help: first line" "$name: [a-z].*" "$(head -1 <<<"$out")"
 done
 
 # The first line the daemon logs, even when it cannot start.

@@ -4,7 +4,7 @@
 #   build     cpack -G DEB over this build tree into DIR/travd_<version>_<arch>.deb
 #   contents  dpkg-deb -I / -c / --ctrl-tarfile: name, version, depends, the
 #             files, the conffile, the maintainer scripts (sh -n, shellcheck)
-#   lintian   lintian's tags, shown; any error fails (exit 77 when lintian is
+#   lintian   lintian's tags, shown; any error or warning fails (exit 77 when lintian is
 #             not installed)
 #   verify    extracted into a temporary root beside this machine's own
 #             units: systemd-analyze verify on the unit as installed (--root:
@@ -69,6 +69,12 @@ contents() {
     grep -qx "$f" <<<"$files" || fail "$f not in the package"
   done
   grep -q '/travd-sim$' <<<"$files" && fail "the simulator is packaged (it is a development tool)"
+  # A manual page for every program (made from its --help: packaging/man_page.sh).
+  local program
+  for program in $(grep -E '^/usr/bin/.' <<<"$files"); do
+    grep -qx "/usr/share/man/man1/$(basename "$program").1.gz" <<<"$files" ||
+      fail "$program has no manual page"
+  done
   # Nothing outside the FHS places the package means to use.
   local stray
   stray=$(grep -v -E '^/($|usr/$|usr/(bin|include|share|lib)/|etc/$|etc/travd/|lib/$|lib/systemd/)' <<<"$files" || true)
@@ -110,9 +116,9 @@ run_lintian() {
   out=$(lintian --allow-root --no-tag-display-limit --display-info "$deb" 2>&1) || rc=$?
   printf '%s\n' "${out:-lintian: no tags}"
   echo "lintian tags: $(grep -c '^E:' <<<"$out" || true) errors, $(grep -c '^W:' <<<"$out" || true) warnings, $(grep -c '^I:' <<<"$out" || true) info"
-  grep -q '^E:' <<<"$out" && fail "lintian reports errors"
+  grep -q '^[EW]:' <<<"$out" && fail "lintian reports errors or warnings"
   [[ $rc -eq 0 ]] || fail "lintian exit $rc"
-  echo "lintian: no errors"
+  echo "lintian: no errors, no warnings"
 }
 
 verify() {

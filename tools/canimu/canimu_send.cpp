@@ -23,6 +23,7 @@
 #include <random>
 
 #include "acquire/xsens_can.hpp"
+#include "travd_version.h"
 
 namespace {
 
@@ -64,7 +65,8 @@ bool send(int fd, const travd::CanFrame& frame, std::uint64_t& dropped) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Send Xsens MTi-600 CAN frames (SampleTime, StatusWord, Quaternion, Acceleration)"};
+  CLI::App app{"canimu_send: send Xsens MTi-600 CAN frames (SampleTime, StatusWord, Quaternion, Acceleration)"};
+  app.set_version_flag("--version", std::string("canimu_send ") + TRAVD_VERSION_FULL);
   std::string interface_name = "vcan0";
   double rate_hz = 100.0;
   double duration_s = 10.0;

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "travd_version.h"
 #include "pose/camera_pose.hpp"
 #include "pose/odometry_datagram.hpp"
 
@@ -124,7 +125,8 @@ std::vector<TimedBasePose> read_groundtruth(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Send robot-base odometry datagrams (travd_odom.h) to travd"};
+  CLI::App app{"travd-odom-send: send robot-base odometry datagrams (travd_odom.h) to travd"};
+  app.set_version_flag("--version", std::string("travd-odom-send ") + TRAVD_VERSION_FULL);
   std::string host = "127.0.0.1";
   std::uint16_t port = TRAVD_ODOM_DEFAULT_PORT;
   double rate_hz = 50.0;

@@ -5,6 +5,7 @@
  * buffer, retry on -1).
  *
  *   travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N]
+ *   travd-shm-read --help | --version
  *
  * --once (default) prints the header, per-state cell counts and, with
  * --ascii, a coarse rendering (top line = highest y; '#' non-traversable,
@@ -247,9 +248,39 @@ static void print_ascii(const void* copy) {
   printf("+\n");
 }
 
+static const char usage_line[] = "Usage: travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N]\n";
+
 static int usage(void) {
-  fprintf(stderr, "usage: travd-shm-read NAME [--once | --watch] [--ascii] [--interval-ms N] | --version\n");
+  fputs(usage_line, stderr);
+  fputs("Run with --help for more information.\n", stderr);
   return 2;
+}
+
+/* What --help prints (and the man page is made of: packaging/man_page.sh). */
+static int help(void) {
+  fputs("travd-shm-read: inspect the map travd publishes in POSIX shared memory\n", stdout);
+  fputs(usage_line, stdout);
+  fputs("\n"
+        "NAME is the segment's name, travd's shm.name (e.g. /travd_map).\n"
+        "\n"
+        "Options:\n"
+        "  --once            print the header and per-state cell counts once (default)\n"
+        "  --watch           print one line per interval until interrupted; follow a\n"
+        "                    restarted daemon's new segment (\"reattached: ...\")\n"
+        "  --ascii           with --once: a coarse rendering, top line = highest y:\n"
+        "                    '#' non-traversable, '?' unknown, '.' traversable,\n"
+        "                    ' ' unobserved, 'R' robot\n"
+        "  --interval-ms N   --watch interval, 1..60000 ms (default 500)\n"
+        "  --version         print the version and exit\n"
+        "  -h, --help        print this help and exit\n"
+        "\n"
+        "Each line says live, STALE (heartbeat older than the writer's stated maximum\n"
+        "age), STOPPED (the writer stopped cleanly) or GONE (the writer process is gone).\n"
+        "\n"
+        "Exit status: 0 ok (--once: the map is live); 1 segment missing or unreadable,\n"
+        "no consistent copy, or (--once) a map that is not live; 2 usage.\n",
+        stdout);
+  return 0;
 }
 
 int main(int argc, char** argv) {
@@ -258,6 +289,7 @@ int main(int argc, char** argv) {
   long interval_ms = 500;
   segment seg;
   for (i = 1; i < argc; ++i) {
+    if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) return help();
     if (strcmp(argv[i], "--version") == 0) {
       printf("travd-shm-read %s\n", TRAVD_VERSION_FULL);
       return 0;

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <string>
 
+#include "travd_version.h"
 #include "udp/map_reassembler.hpp"
 
 namespace {
@@ -71,7 +72,8 @@ void print_counters(const travd::udp::ReassemblyCounters& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Receive travd's UDP map output and print per-map statistics"};
+  CLI::App app{"travd-udp-recv: receive travd's UDP map output and print per-map statistics"};
+  app.set_version_flag("--version", std::string("travd-udp-recv ") + TRAVD_VERSION_FULL);
   std::uint16_t port = 0;
   std::string bind_address = "0.0.0.0";
   std::uint64_t count = 0;
