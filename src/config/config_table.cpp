@@ -32,10 +32,6 @@ ChoiceRef choice_of() {
           [](std::string_view separator) { return enum_choices<E>(separator); }};
 }
 
-constexpr Range closed(double lo, double hi) { return {lo, hi, false, false}; }
-constexpr Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
-constexpr Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
-constexpr Range open_open(double lo, double hi) { return {lo, hi, true, true}; }
 
 // shm/shm_map.hpp's rule, the one ShmMapWriter applies.
 std::string valid_shm_name(const std::string& value) { return shm_name_problem(value); }
@@ -252,30 +248,30 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_SUBKEY(pose, mount_limits, camera_roll_max_deg), closed(0.0, 180.0), "deg",
           "greatest roll about the optical axis the mount allows (upside down = 180)"},
     // [odometry]: the depth odometry (pose.source = "icp" / "icp+udp"; odometry/odometry_config.hpp)
-    Field{TRAVD_CONFIG_KEY(odometry, finest_stride_px), closed(1, 32), "px", "pixel stride of the finest coarse-to-fine level"},
-    Field{TRAVD_CONFIG_KEY(odometry, pyramid_levels), closed(1, 5), "", "coarse-to-fine levels (each coarser one doubles the stride)"},
-    Field{TRAVD_CONFIG_KEY(odometry, max_iterations_per_level), closed(1, 100), "", "Gauss-Newton steps per level at most"},
-    Field{TRAVD_CONFIG_KEY(odometry, model_stride_px), closed(1, 8), "px", "every n-th keyframe pixel is kept in the model"},
-    Field{TRAVD_CONFIG_KEY(odometry, max_correspondence_m), open_closed(0.0, 1.0), "m", "largest point-to-point distance of a pair"},
-    Field{TRAVD_CONFIG_KEY(odometry, max_normal_angle_deg), open_closed(0.0, 90.0), "deg", "largest angle between the normals of a pair"},
+    Field{TRAVD_CONFIG_KEY(odometry, finest_stride_px), odometry_range::finest_stride_px, "px", "pixel stride of the finest coarse-to-fine level"},
+    Field{TRAVD_CONFIG_KEY(odometry, pyramid_levels), odometry_range::pyramid_levels, "", "coarse-to-fine levels (each coarser one doubles the stride)"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_iterations_per_level), odometry_range::max_iterations_per_level, "", "Gauss-Newton steps per level at most"},
+    Field{TRAVD_CONFIG_KEY(odometry, model_stride_px), odometry_range::model_stride_px, "px", "every n-th keyframe pixel is kept in the model"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_correspondence_m), odometry_range::max_correspondence_m, "m", "largest point-to-point distance of a pair"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_normal_angle_deg), odometry_range::max_normal_angle_deg, "deg", "largest angle between the normals of a pair"},
     Field{TRAVD_CONFIG_CHOICE(odometry, robust_loss), {}, "", "robust weight of the residuals: huber keeps every pair, tukey drops far ones"},
-    Field{TRAVD_CONFIG_KEY(odometry, robust_scale_m), open_closed(0.0, 1.0), "m", "scale of the robust weight"},
-    Field{TRAVD_CONFIG_KEY(odometry, point_sigma_m), open_closed(0.0, 1.0), "m", "standard deviation of one point-to-plane residual"},
-    Field{TRAVD_CONFIG_KEY(odometry, converged_translation_m), closed_open(0.0, 0.01), "m", "a level stops below this update (and the rotation one)"},
-    Field{TRAVD_CONFIG_KEY(odometry, converged_rotation_deg), closed_open(0.0, 1.0), "deg", "a level stops below this update (and the translation one)"},
-    Field{TRAVD_CONFIG_KEY(odometry, gravity_sigma_deg), closed(-1.0, 90.0), "deg", "sigma of the gravity tilt prior (<= 0: no prior)"},
-    Field{TRAVD_CONFIG_KEY(odometry, min_information_eigenvalue), closed_open(0.0, 1.0), "", "scaled information below which a direction is weak (degenerate view)"},
-    Field{TRAVD_CONFIG_KEY(odometry, weak_rejoin_factor), closed(1.0, 100.0), "", "a direction weak in the previous frame is ramped back in until this many times min_information_eigenvalue"},
-    Field{TRAVD_CONFIG_KEY(odometry, velocity_window_frames), closed(1, 60), "frames", "constant-velocity guess: mean motion per frame over this many tracked frames"},
-    Field{TRAVD_CONFIG_KEY(odometry, keyframe_translation_m), open_closed(0.0, 10.0), "m", "motion from the keyframe that makes a new one"},
-    Field{TRAVD_CONFIG_KEY(odometry, keyframe_rotation_deg), open_closed(0.0, 180.0), "deg", "rotation from the keyframe that makes a new one"},
-    Field{TRAVD_CONFIG_KEY(odometry, keyframe_min_inlier_share), closed(0.0, 1.0), "", "inlier share below which the frame becomes the keyframe"},
-    Field{TRAVD_CONFIG_KEY(odometry, min_inlier_share), closed(0.0, 1.0), "", "inlier share below which tracking is lost; <= keyframe_min_inlier_share"},
-    Field{TRAVD_CONFIG_KEY(odometry, min_inliers), closed(6, 10000000), "pairs", "pairs below which tracking is lost"},
-    Field{TRAVD_CONFIG_KEY(odometry, max_rms_residual_m), open_closed(0.0, 1.0), "m", "RMS residual above which tracking is lost"},
-    Field{TRAVD_CONFIG_KEY(odometry, max_speed_mps), open_closed(0.0, 100.0), "m/s", "camera speed above which a motion is an implausible jump"},
-    Field{TRAVD_CONFIG_KEY(odometry, max_rotation_rate_deg_s), open_closed(0.0, 10000.0), "deg/s", "rotation rate above which a motion is an implausible jump"},
-    Field{TRAVD_CONFIG_KEY(odometry, min_frame_interval_s), open_closed(0.0, 10.0), "s", "shortest interval the jump rates are computed over"},
+    Field{TRAVD_CONFIG_KEY(odometry, robust_scale_m), odometry_range::robust_scale_m, "m", "scale of the robust weight"},
+    Field{TRAVD_CONFIG_KEY(odometry, point_sigma_m), odometry_range::point_sigma_m, "m", "standard deviation of one point-to-plane residual"},
+    Field{TRAVD_CONFIG_KEY(odometry, converged_translation_m), odometry_range::converged_translation_m, "m", "a level stops below this update (and the rotation one)"},
+    Field{TRAVD_CONFIG_KEY(odometry, converged_rotation_deg), odometry_range::converged_rotation_deg, "deg", "a level stops below this update (and the translation one)"},
+    Field{TRAVD_CONFIG_KEY(odometry, gravity_sigma_deg), odometry_range::gravity_sigma_deg, "deg", "sigma of the gravity tilt prior (<= 0: no prior)"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_information_eigenvalue), odometry_range::min_information_eigenvalue, "", "scaled information below which a direction is weak (degenerate view)"},
+    Field{TRAVD_CONFIG_KEY(odometry, weak_rejoin_factor), odometry_range::weak_rejoin_factor, "", "a direction weak in the previous frame is ramped back in until this many times min_information_eigenvalue"},
+    Field{TRAVD_CONFIG_KEY(odometry, velocity_window_frames), odometry_range::velocity_window_frames, "frames", "constant-velocity guess: mean motion per frame over this many tracked frames"},
+    Field{TRAVD_CONFIG_KEY(odometry, keyframe_translation_m), odometry_range::keyframe_translation_m, "m", "motion from the keyframe that makes a new one"},
+    Field{TRAVD_CONFIG_KEY(odometry, keyframe_rotation_deg), odometry_range::keyframe_rotation_deg, "deg", "rotation from the keyframe that makes a new one"},
+    Field{TRAVD_CONFIG_KEY(odometry, keyframe_min_inlier_share), odometry_range::keyframe_min_inlier_share, "", "inlier share below which the frame becomes the keyframe"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_inlier_share), odometry_range::min_inlier_share, "", "inlier share below which tracking is lost; <= keyframe_min_inlier_share"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_inliers), odometry_range::min_inliers, "pairs", "pairs below which tracking is lost"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_rms_residual_m), odometry_range::max_rms_residual_m, "m", "RMS residual above which tracking is lost"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_speed_mps), odometry_range::max_speed_mps, "m/s", "camera speed above which a motion is an implausible jump"},
+    Field{TRAVD_CONFIG_KEY(odometry, max_rotation_rate_deg_s), odometry_range::max_rotation_rate_deg_s, "deg/s", "rotation rate above which a motion is an implausible jump"},
+    Field{TRAVD_CONFIG_KEY(odometry, min_frame_interval_s), odometry_range::min_frame_interval_s, "s", "shortest interval the jump rates are computed over"},
     // [shm]
     Field{TRAVD_CONFIG_KEY(shm, enabled), {}, "", "publish the map window in POSIX shared memory"},
     Field{TRAVD_CONFIG_KEY(shm, name), {}, "", "shm_open name of the segment", valid_shm_name},

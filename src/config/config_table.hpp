@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "config/config.hpp"
+#include "core/value_range.hpp"
 
 namespace travd::config_table {
 
@@ -41,19 +42,10 @@ struct ChoiceRef {
 using FieldRef = std::variant<FloatRef, IntegerRef<int>, IntegerRef<std::uint16_t>, IntegerRef<std::uint32_t>,
                               BoolRef, StringRef, AxesRef, ChoiceRef>;
 
-// Numeric interval; open ends are written "(" / ")".
-struct Range {
-  double min = -std::numeric_limits<double>::infinity();
-  double max = std::numeric_limits<double>::infinity();
-  bool min_open = false;
-  bool max_open = false;
-
-  [[nodiscard]] bool contains(double v) const {
-    const bool above = min_open ? v > min : v >= min;
-    const bool below = max_open ? v < max : v <= max;
-    return above && below;  // false for NaN
-  }
-};
+// Numeric interval; open ends are written "(" / ")". A stage that validates
+// its own config (odometry/odometry_config.hpp) states its ranges in this
+// form and the table uses them, so both check the same range.
+using Range = ValueRange;
 
 struct Field {
   std::string_view table;

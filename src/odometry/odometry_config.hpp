@@ -3,7 +3,7 @@
 //
 // Contract: plain values with SI units in their names and documented
 // defaults; validate() throws std::invalid_argument naming the first field
-// out of range ("odometry: max_correspondence_m must be > 0"). DepthOdometry
+// out of its range (odometry_range below). DepthOdometry
 // validates its config in its constructor. Choices are enums, never strings.
 #pragma once
 
@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "core/enum_names.hpp"
+#include "core/value_range.hpp"
 
 namespace travd {
 
@@ -105,7 +106,37 @@ struct OdometryConfig {
   double min_frame_interval_s = 1.0 / 60.0;
 };
 
-// Throws std::invalid_argument naming the first field out of its range.
+// The valid range of each numeric field. validate() checks these and the
+// daemon's TOML table ([odometry], src/config/config_table.cpp) uses them, so
+// the two cannot disagree. Besides: min_inlier_share <= keyframe_min_inlier_share.
+namespace odometry_range {
+inline constexpr ValueRange finest_stride_px = closed(1, 32);
+inline constexpr ValueRange pyramid_levels = closed(1, 5);
+inline constexpr ValueRange max_iterations_per_level = closed(1, 100);
+inline constexpr ValueRange model_stride_px = closed(1, 8);
+inline constexpr ValueRange max_correspondence_m = open_closed(0.0, 1.0);
+inline constexpr ValueRange max_normal_angle_deg = open_closed(0.0, 90.0);
+inline constexpr ValueRange robust_scale_m = open_closed(0.0, 1.0);
+inline constexpr ValueRange point_sigma_m = open_closed(0.0, 1.0);
+inline constexpr ValueRange converged_translation_m = closed_open(0.0, 0.01);
+inline constexpr ValueRange converged_rotation_deg = closed_open(0.0, 1.0);
+inline constexpr ValueRange gravity_sigma_deg = closed(-1.0, 90.0);
+inline constexpr ValueRange min_information_eigenvalue = closed_open(0.0, 1.0);
+inline constexpr ValueRange weak_rejoin_factor = closed(1.0, 100.0);
+inline constexpr ValueRange velocity_window_frames = closed(1, 60);
+inline constexpr ValueRange keyframe_translation_m = open_closed(0.0, 10.0);
+inline constexpr ValueRange keyframe_rotation_deg = open_closed(0.0, 180.0);
+inline constexpr ValueRange keyframe_min_inlier_share = closed(0.0, 1.0);
+inline constexpr ValueRange min_inlier_share = closed(0.0, 1.0);
+inline constexpr ValueRange min_inliers = closed(6, 10000000);
+inline constexpr ValueRange max_rms_residual_m = open_closed(0.0, 1.0);
+inline constexpr ValueRange max_speed_mps = open_closed(0.0, 100.0);
+inline constexpr ValueRange max_rotation_rate_deg_s = open_closed(0.0, 10000.0);
+inline constexpr ValueRange min_frame_interval_s = open_closed(0.0, 10.0);
+}  // namespace odometry_range
+
+// Throws std::invalid_argument naming the first field out of its range
+// ("odometry: min_inliers must be in [6, 1e+07], got 5").
 void validate(const OdometryConfig& config);
 
 }  // namespace travd
