@@ -12,9 +12,24 @@
 namespace travd::app {
 namespace {
 
+// How far the frame's accelerometer is from the vertical of the pose it is
+// fused at (ground truth or travd's odometry): the worst is reported, the
+// first few beyond the limit are warned about with their depth.txt line.
+void check_gravity(const TumSequence& sequence, const TumFrame& frame, const CameraToMap& camera_to_map,
+                   const TravdConfig& config, SequenceReplayResult& result) {
+  if (!frame.gravity_cam) return;
+  const double deg = gravity_disagreement_deg(camera_to_map, *frame.gravity_cam);
+  result.worst_gravity_deg = std::max(result.worst_gravity_deg, deg);
+  if (deg > config.replay.max_gravity_disagreement_deg && result.gravity_warnings++ < 3) {
+    std::fprintf(stderr,
+                 "travd: warning: %s/depth.txt:%d: accelerometer disagrees with the pose's vertical by %.1f deg "
+                 "(limit %.1f)\n",
+                 sequence.directory().c_str(), frame.depth_txt_line, deg, config.replay.max_gravity_disagreement_deg);
+  }
+}
+
 // The frame's camera-to-map transform, or InputError naming its line.
-CameraToMap pose_of(const TumSequence& sequence, const TumFrame& frame, const TravdConfig& config,
-                    SequenceReplayResult& result) {
+CameraToMap pose_of(const TumSequence& sequence, const TumFrame& frame, const TravdConfig& config) {
   if (!sequence.has_poses()) {
     const auto aligned = frame.gravity_cam ? camera_to_map_from_gravity(*frame.gravity_cam) : std::nullopt;
     if (!aligned) {
@@ -28,18 +43,7 @@ CameraToMap pose_of(const TumSequence& sequence, const TumFrame& frame, const Tr
                      "frame at t=" + std::to_string(frame.timestamp_s) + " has no ground-truth pose within " +
                          std::to_string(config.replay.max_time_difference_s) + " s");
   }
-  const CameraToMap camera_to_map = *frame.camera_to_world;
-  if (frame.gravity_cam) {
-    const double deg = gravity_disagreement_deg(camera_to_map, *frame.gravity_cam);
-    result.worst_gravity_deg = std::max(result.worst_gravity_deg, deg);
-    if (deg > config.replay.max_gravity_disagreement_deg && result.gravity_warnings++ < 3) {
-      std::fprintf(stderr,
-                   "travd: warning: %s/depth.txt:%d: accelerometer disagrees with the pose's vertical by %.1f deg "
-                   "(limit %.1f)\n",
-                   sequence.directory().c_str(), frame.depth_txt_line, deg, config.replay.max_gravity_disagreement_deg);
-    }
-  }
-  return camera_to_map;
+  return *frame.camera_to_world;
 }
 
 }  // namespace
@@ -59,6 +63,7 @@ SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdCon
   TumSequence::LoadScratch scratch;
   for (std::size_t i = 0; i < std::min(frame_count, sequence.size()); ++i) {
     try {
+      const TumFrame frame = sequence.frame(i);
       CameraToMap camera_to_map;
       if (icp) {
         sequence.load_depth(i, depth, scratch);
@@ -67,12 +72,13 @@ SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdCon
         camera_to_map = r.camera_to_map;
         (void)engine.label_and_fuse(camera_to_map);
       } else {
-        camera_to_map = pose_of(sequence, sequence.frame(i), config, result);
+        camera_to_map = pose_of(sequence, frame, config);
         sequence.load_depth(i, depth, scratch);
         (void)engine.process(depth, camera_to_map);
       }
+      check_gravity(sequence, frame, camera_to_map, config, result);
       ++result.processed;
-      result.trajectory.push_back({sequence.frame(i).timestamp_s, camera_to_map});
+      result.trajectory.push_back({frame.timestamp_s, camera_to_map});
       if (after_frame) after_frame(i, engine, camera_to_map);
     } catch (const InputError& e) {
       // A bad frame costs that frame, not the map built so far.

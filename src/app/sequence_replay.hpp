@@ -39,6 +39,9 @@ struct ReplayPoseOptions {
 struct SequenceReplayResult {
   std::size_t processed = 0;  // fused
   std::size_t bad_frames = 0;
+  // The accelerometer against the vertical of each fused frame's pose (the
+  // ground truth's, or with kIcp travd's own): frames beyond
+  // replay.max_gravity_disagreement_deg, and the worst angle.
   std::size_t gravity_warnings = 0;
   double worst_gravity_deg = 0.0;
   Trajectory trajectory;  // the pose of every fused frame

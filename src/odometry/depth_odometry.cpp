@@ -141,7 +141,6 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
   OdometryResult result;
   if (!initialised_) {
     take_keyframe(frame, start_);
-    last_pose_ = start_;
     last_timestamp_s_ = input.timestamp_s;
     motion_model_.push(start_);
     initialised_ = true;
@@ -150,7 +149,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     return result;  // kInitialising, kFirstFrame
   }
   const Eigen::Isometry3d motion_guess = guess_motion(input, motion_model_);
-  const CameraToMap predicted = orthonormalised(last_pose_ * motion_guess);
+  const CameraToMap predicted = orthonormalised(motion_model_.last() * motion_guess);
   Eigen::Isometry3d keyframe_from_current = keyframe_to_map_.inverse() * predicted;
 
   const Eigen::Isometry3d guess = keyframe_from_current;
@@ -168,7 +167,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
   result.rotation_scale_m = rotation_scale_m_;
 
   const CameraToMap pose = orthonormalised(keyframe_to_map_ * keyframe_from_current);
-  const Eigen::Isometry3d motion = orthonormalised(last_pose_.inverse() * pose);
+  const Eigen::Isometry3d motion = orthonormalised(motion_model_.last().inverse() * pose);
   result.reason = steps < 0 ? OdometryReason::kSolverFailed : loss_reason(result, motion, input.timestamp_s);
   last_timestamp_s_ = input.timestamp_s;
   if (result.reason != OdometryReason::kNone) {
@@ -176,7 +175,6 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
     result.camera_to_map = predicted;
     result.new_keyframe = true;
     take_keyframe(frame, predicted);
-    last_pose_ = predicted;
     // The velocity that led here is suspect: restart from rest (or the prior),
     // else one bad estimate would carry every later guess out of reach; and
     // the new model's directions owe nothing to the old one's.
@@ -191,7 +189,6 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
   result.camera_to_map = pose;
   motion_model_.push(pose);
   previous_weak_projector_ = analysis_.weak_projector;
-  last_pose_ = pose;
   if (wants_keyframe(keyframe_from_current, result.inlier_share)) {
     take_keyframe(frame, pose);
     result.new_keyframe = true;

@@ -77,7 +77,6 @@ class DepthOdometry {
   KeyframeModel model_;
   CameraToMap start_ = CameraToMap::Identity();
   CameraToMap keyframe_to_map_ = CameraToMap::Identity();
-  CameraToMap last_pose_ = CameraToMap::Identity();
   MotionModel motion_model_;  // the tracked poses since the last reset or loss
   Matrix6d previous_weak_projector_ = Matrix6d::Zero();  // the last tracked frame's weak subspace
   double last_timestamp_s_ = 0.0;

@@ -43,6 +43,10 @@ class MotionModel {
   // per frame. Identity with fewer than two poses.
   [[nodiscard]] Eigen::Isometry3d predict() const;
 
+  // The newest pose pushed: the pose the next frame's guess starts from.
+  // Only meaningful after a push (clear() keeps the slot, not the meaning).
+  [[nodiscard]] const CameraToMap& last() const { return newest(0); }
+
  private:
   [[nodiscard]] const CameraToMap& newest(std::size_t back) const {
     return poses_[(head_ + kCapacity - 1 - back) % kCapacity];
