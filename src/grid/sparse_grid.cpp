@@ -1,36 +1,31 @@
 #include "grid/sparse_grid.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include "core/cpu_features.hpp"
+#include "grid/cell_keys.hpp"
+
 namespace travd {
 namespace {
 
-// Cell indices are packed into 21 bits each (kMaxCellIndex).
-constexpr int kIndexBits = 21;
-constexpr std::int32_t kIndexBias = 1 << (kIndexBits - 1);
-static_assert(kMaxCellIndex == kIndexBias - 1);
-constexpr float kMaxIndex = static_cast<float>(kMaxCellIndex);
+namespace gd = grid_detail;
+static_assert(kMaxCellIndex == gd::kIndexBias - 1);
 
-std::uint64_t pack_key(std::int32_t ix, std::int32_t iy, std::int32_t iz) {
-  const auto u = [](std::int32_t v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v + kIndexBias)); };
-  return (u(ix) << (2 * kIndexBits)) | (u(iy) << kIndexBits) | u(iz);
-}
-
-// floor() for |v| < 2^31 without a libm call: baseline x86-64 has no SSE4.1
-// round instruction, and std::floor per coordinate dominated the grid build.
-std::int32_t floor_to_int(float v) {
-  const auto t = static_cast<std::int32_t>(v);  // truncates towards zero
-  return t - static_cast<std::int32_t>(v < static_cast<float>(t));
-}
+// Points per block of keys: the keys and bits (2.1 KB) stay in L1 and so do
+// the block's points and normals (6 KB) between the two passes over them.
+constexpr std::size_t kKeyBlock = 256;
 
 }  // namespace
 
-SparseGrid::SparseGrid(const GridConfig& config)
-    : cell_m_(config.cell_m), inv_cell_(static_cast<float>(1.0 / config.cell_m)) {
+SparseGrid::SparseGrid(const GridConfig& config, GridPath path)
+    : cell_m_(config.cell_m),
+      inv_cell_(static_cast<float>(1.0 / config.cell_m)),
+      simd_(path == GridPath::kSimd && cpu_has_avx2_fma()) {
   if (!(config.cell_m > 0.0) || !std::isfinite(config.cell_m)) {
     throw std::invalid_argument("grid cell_m must be a positive number");
   }
@@ -80,7 +75,7 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
     // Keep the table at most half full; growing reallocates (first frames only).
     std::vector<std::uint64_t> keys;
     keys.reserve(accumulators_.size());
-    for (const Accumulator& a : accumulators_) keys.push_back(pack_key(a.ix, a.iy, a.iz));
+    for (const Accumulator& a : accumulators_) keys.push_back(gd::pack_cell_key(a.ix, a.iy, a.iz));
     resize_table(slot_key_.size() * 2);
     for (std::size_t c = 0; c < keys.size(); ++c) {
       const std::size_t m = slot_key_.size() - 1;
@@ -95,6 +90,88 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
   slot_cell_[s] = static_cast<std::uint32_t>(accumulators_.size());
   accumulators_.push_back(Accumulator{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero(), 0, 0, ix, iy, iz});
   return slot_cell_[s];
+}
+
+// Pass 1 of a build: every point with a cell added to it, in pixel order. A
+// run of points in one cell adds to sums in registers, which are the cell's
+// sums loaded at the run's start and stored at its end: the same additions
+// in the same order as adding each point to the cell itself.
+void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
+                            const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform) {
+  gd::KeyTransform kt;
+  kt.transform = transform;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) kt.rotation[a][b] = rotation(a, b);
+    kt.translation[a] = translation[a];
+  }
+  kt.inv_cell = inv_cell_;
+  const auto* point_f = reinterpret_cast<const float*>(points.data());
+  const auto* normal_f = reinterpret_cast<const float*>(normals.data());
+  std::int32_t min_ix = std::numeric_limits<std::int32_t>::max(), max_ix = std::numeric_limits<std::int32_t>::min();
+  std::int32_t min_iy = min_ix, max_iy = max_ix;
+  std::array<std::uint64_t, kKeyBlock> keys;
+  std::array<std::uint64_t, kKeyBlock / 64> has_cell, normal_ok;
+  const gd::KeyBlock out{keys.data(), has_cell.data(), normal_ok.data()};
+  const auto kernel = simd_ ? gd::cell_keys_avx2 : gd::cell_keys_scalar;
+  std::uint64_t run_key = gd::kNoCell;
+  std::uint32_t run_cell = 0;
+  std::uint64_t prev_key = gd::kNoCell;
+  std::uint32_t prev_cell = 0;
+  float px = 0, py = 0, pz = 0, nx = 0, ny = 0, nz = 0;
+  std::uint32_t n_points = 0, n_normals = 0;
+  const auto store_run = [&] {
+    Accumulator& a = accumulators_[run_cell];
+    a.point_sum = Eigen::Vector3f(px, py, pz);
+    a.normal_sum = Eigen::Vector3f(nx, ny, nz);
+    a.points = n_points;
+    a.normals = n_normals;
+  };
+  for (std::size_t start = 0; start < points.size(); start += kKeyBlock) {
+    const std::size_t count = std::min(kKeyBlock, points.size() - start);
+    kernel(kt, point_f + 3 * start, normal_f + 3 * start, count, out);
+    for (std::size_t w = 0; w < (count + 63) / 64; ++w) {
+      const std::uint64_t normal_bits = normal_ok[w];
+      for (std::uint64_t bits = has_cell[w]; bits != 0; bits &= bits - 1) {
+        const auto b = static_cast<unsigned>(std::countr_zero(bits));
+        const std::size_t j = 64 * w + b;
+        const std::uint64_t key = keys[j];
+        if (key != run_key) {
+          if (run_key != gd::kNoCell) store_run();
+          if (key == prev_key) {
+            // Noise flips many points between two neighbouring cells: the
+            // cell before this run is the next one often enough to skip the hash.
+            std::swap(prev_key, run_key);
+            std::swap(prev_cell, run_cell);
+          } else {
+            const std::int32_t ix = gd::unpack_cell_index(key, 2), iy = gd::unpack_cell_index(key, 1);
+            prev_key = run_key;
+            prev_cell = run_cell;
+            run_cell = find_or_add_cell(key, ix, iy, gd::unpack_cell_index(key, 0));
+            run_key = key;
+            min_ix = std::min(min_ix, ix);
+            max_ix = std::max(max_ix, ix);
+            min_iy = std::min(min_iy, iy);
+            max_iy = std::max(max_iy, iy);
+          }
+          const Accumulator& a = accumulators_[run_cell];
+          px = a.point_sum.x(), py = a.point_sum.y(), pz = a.point_sum.z();
+          nx = a.normal_sum.x(), ny = a.normal_sum.y(), nz = a.normal_sum.z();
+          n_points = a.points;
+          n_normals = a.normals;
+        }
+        const float* p = point_f + 3 * (start + j);
+        px += p[0], py += p[1], pz += p[2];
+        ++n_points;
+        if ((normal_bits >> b) & 1u) {
+          const float* n = normal_f + 3 * (start + j);
+          nx += n[0], ny += n[1], nz += n[2];
+          ++n_normals;
+        }
+      }
+    }
+  }
+  if (run_key != gd::kNoCell) store_run();
+  min_ix_ = min_ix, max_ix_ = max_ix, min_iy_ = min_iy, max_iy_ = max_iy;
 }
 
 void SparseGrid::build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
@@ -120,7 +197,7 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
   {
     const std::size_t mask = slot_key_.size() - 1;
     for (const Accumulator& a : accumulators_) {
-      const std::uint64_t key = pack_key(a.ix, a.iy, a.iz);
+      const std::uint64_t key = gd::pack_cell_key(a.ix, a.iy, a.iz);
       std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
       while (slot_key_[s] != key + 1) s = (s + 1) & mask;
       slot_key_[s] = 0;
@@ -128,42 +205,8 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
     accumulators_.clear();
   }
 
-  // Pass 1: move each valid point into the map frame and add it to its cell.
-  std::int32_t min_ix = std::numeric_limits<std::int32_t>::max(), max_ix = std::numeric_limits<std::int32_t>::min();
-  std::int32_t min_iy = min_ix, max_iy = max_ix;
-  std::uint64_t last_key = ~std::uint64_t{0};
-  std::uint32_t last_cell = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f& p_in = points[i];
-    if (!p_in.allFinite()) continue;
-    // Sums are kept in the input frame and moved into the map frame once per
-    // cell (the transform is affine): only the cell key needs p in the map frame.
-    Eigen::Vector3f p = p_in;
-    if constexpr (kTransform) p = rotation * p_in + translation;
-    const Eigen::Vector3f scaled = p * inv_cell_;
-    // Coordinates whose cell index would not fit the key are garbage in.
-    if (!(std::fabs(scaled.x()) < kMaxIndex && std::fabs(scaled.y()) < kMaxIndex &&
-          std::fabs(scaled.z()) < kMaxIndex)) {
-      continue;
-    }
-    const std::int32_t ix = floor_to_int(scaled.x()), iy = floor_to_int(scaled.y()), iz = floor_to_int(scaled.z());
-    const std::uint64_t key = pack_key(ix, iy, iz);
-    if (key != last_key) {
-      last_cell = find_or_add_cell(key, ix, iy, iz);
-      last_key = key;
-      min_ix = std::min(min_ix, ix);
-      max_ix = std::max(max_ix, ix);
-      min_iy = std::min(min_iy, iy);
-      max_iy = std::max(max_iy, iy);
-    }
-    Accumulator& a = accumulators_[last_cell];
-    a.point_sum += p_in;
-    ++a.points;
-    if (normals[i].allFinite()) {
-      a.normal_sum += normals[i];
-      ++a.normals;
-    }
-  }
+  accumulate(points, normals, rotation, translation, kTransform);
+  const std::int32_t min_ix = min_ix_, max_ix = max_ix_, min_iy = min_iy_, max_iy = max_iy_;
   const std::size_t n_cells = accumulators_.size();
   if (n_cells == 0) {
     box_width_ = box_height_ = 0;

@@ -6,9 +6,12 @@
 // and the mean normal of what fell in it.
 //
 // Implementation (chosen by benchmark against the paper's unordered_map of
-// std::map, see bench/bench_grid.cpp): points accumulate straight into cells
-// found through an open-addressing hash of (ix, iy, iz); consecutive pixels
-// mostly fall in the same cell, so most points skip the hash altogether. The
+// std::map, see bench/bench_grid.cpp): the points' cell keys are computed a
+// block at a time (grid/cell_keys.hpp: AVX2 when the CPU has it, else the
+// scalar reference; identical keys), then the points accumulate, in pixel
+// order, straight into cells found through an open-addressing hash of
+// (ix, iy, iz); consecutive pixels mostly fall in the same cell, so most
+// points skip the hash and add to sums held in registers. The
 // few thousand cells are then ordered by (column, z) with a counting sort over
 // the frame's dense x-y bounding box, which doubles as an O(1) perfect hash
 // from (ix, iy) to the column. Same semantics as the paper's structure:
@@ -48,6 +51,12 @@ struct GridConfig {
   double cell_m = 0.04;
 };
 
+enum class GridPath : std::uint8_t {
+  kScalar,  // reference: cell keys one point at a time
+  kSimd,    // cell keys eight points at a time with AVX2 when the CPU has it,
+            // else kScalar; the grid is the same bit for bit
+};
+
 struct GridCell {
   Eigen::Vector3f mean_point_m = Eigen::Vector3f::Zero();
   Eigen::Vector3f mean_normal = Eigen::Vector3f::Zero();  // unit, or zero if no normal fell in
@@ -65,7 +74,7 @@ struct GridColumn {
 
 class SparseGrid {
  public:
-  explicit SparseGrid(const GridConfig& config = {});
+  explicit SparseGrid(const GridConfig& config = {}, GridPath path = GridPath::kSimd);
 
   // Sizes buffers for up to max_points points spread over a bounding box of up
   // to max_columns columns.
@@ -89,6 +98,8 @@ class SparseGrid {
   [[nodiscard]] std::int64_t find_column(std::int32_t ix, std::int32_t iy) const;
 
   [[nodiscard]] double cell_m() const { return cell_m_; }
+  // The path actually used (kSimd degrades to kScalar without AVX2).
+  [[nodiscard]] GridPath path() const { return simd_ ? GridPath::kSimd : GridPath::kScalar; }
   [[nodiscard]] std::optional<std::int32_t> cell_index(double coordinate_m) const {
     return cell_index_of_scaled(coordinate_m / cell_m_);
   }
@@ -97,6 +108,8 @@ class SparseGrid {
   template <bool kTransform>
   void build_impl(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
                   const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation);
+  void accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
+                  const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform);
 
   struct Accumulator {
     Eigen::Vector3f point_sum;
@@ -109,6 +122,9 @@ class SparseGrid {
 
   double cell_m_;
   float inv_cell_;
+  bool simd_;
+  // Bounding box of the cells' (ix, iy) while accumulating.
+  std::int32_t min_ix_ = 0, max_ix_ = 0, min_iy_ = 0, max_iy_ = 0;
   // Frame bounding box of column indices (inclusive min, size).
   std::int32_t box_min_ix_ = 0, box_min_iy_ = 0, box_width_ = 0, box_height_ = 0;
   std::vector<std::int32_t> box_column_;       // box cell -> column index or -1

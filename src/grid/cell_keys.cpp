@@ -1,0 +1,43 @@
+// The scalar reference of the cell keys (cell_keys.hpp has the formula).
+
+#include "grid/cell_keys.hpp"
+
+#include <cmath>
+
+namespace travd::grid_detail {
+namespace {
+
+// floor() for |v| < 2^31 without a libm call: baseline x86-64 has no SSE4.1
+// round instruction, and std::floor per coordinate dominated the grid build.
+std::int32_t floor_to_int(float v) {
+  const auto t = static_cast<std::int32_t>(v);  // truncates towards zero
+  return t - static_cast<std::int32_t>(v < static_cast<float>(t));
+}
+
+}  // namespace
+
+void cell_keys_scalar(const KeyTransform& t, const float* points, const float* normals, std::size_t count,
+                      const KeyBlock& out) {
+  const auto& r = t.rotation;
+  for (std::size_t w = 0; w < (count + 63) / 64; ++w) out.has_cell[w] = out.normal_ok[w] = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const float* p = points + 3 * i;
+    float q[3] = {p[0], p[1], p[2]};
+    if (t.transform) {
+      for (int a = 0; a < 3; ++a) q[a] = r[a][0] * p[0] + (r[a][1] * p[1] + r[a][2] * p[2]) + t.translation[a];
+    }
+    const float sx = q[0] * t.inv_cell, sy = q[1] * t.inv_cell, sz = q[2] * t.inv_cell;
+    if (std::fabs(sx) < kMaxIndexF && std::fabs(sy) < kMaxIndexF && std::fabs(sz) < kMaxIndexF) {
+      out.keys[i] = pack_cell_key(floor_to_int(sx), floor_to_int(sy), floor_to_int(sz));
+      out.has_cell[i / 64] |= std::uint64_t{1} << (i % 64);
+    } else {
+      out.keys[i] = kNoCell;
+    }
+    const float* n = normals + 3 * i;
+    if (std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2])) {
+      out.normal_ok[i / 64] |= std::uint64_t{1} << (i % 64);
+    }
+  }
+}
+
+}  // namespace travd::grid_detail
