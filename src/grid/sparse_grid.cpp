@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -19,6 +20,25 @@ static_assert(kMaxCellIndex == gd::kIndexBias - 1);
 // Points per block of keys: the keys and bits (2.1 KB) stay in L1 and so do
 // the block's points and normals (6 KB) between the two passes over them.
 constexpr std::size_t kKeyBlock = 256;
+
+// x, y, z and a zero lane (GCC vector extension: SSE on x86-64, NEON on arm).
+using Sum4 = float __attribute__((vector_size(16)));
+
+template <typename Accumulator>
+void load_sums(const Accumulator& a, Sum4& point_sum, Sum4& normal_sum, std::uint32_t& points, std::uint32_t& normals) {
+  std::memcpy(&point_sum, a.point_sum, sizeof point_sum);
+  std::memcpy(&normal_sum, a.normal_sum, sizeof normal_sum);
+  points = a.points;
+  normals = a.normals;
+}
+template <typename Accumulator>
+void store_sums(Accumulator& a, const Sum4& point_sum, const Sum4& normal_sum, std::uint32_t points,
+                std::uint32_t normals) {
+  std::memcpy(a.point_sum, &point_sum, sizeof point_sum);
+  std::memcpy(a.normal_sum, &normal_sum, sizeof normal_sum);
+  a.points = points;
+  a.normals = normals;
+}
 
 }  // namespace
 
@@ -88,14 +108,35 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
   }
   slot_key_[s] = stored;
   slot_cell_[s] = static_cast<std::uint32_t>(accumulators_.size());
-  accumulators_.push_back(Accumulator{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero(), 0, 0, ix, iy, iz});
+  accumulators_.push_back(Accumulator{{0.0f, 0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f, 0.0f}, 0, 0, ix, iy, iz});
   return slot_cell_[s];
+}
+
+// The cell of a run of points starting after a run in left_cell. Noise flips
+// many points between two neighbouring cells, so the cell of the run before
+// the left one is tried before the hash.
+std::uint32_t SparseGrid::enter_run(std::uint64_t key, std::uint64_t left_key, std::uint32_t left_cell) {
+  if (key == prev_key_) {
+    const std::uint32_t cell = prev_cell_;
+    prev_key_ = left_key;
+    prev_cell_ = left_cell;
+    return cell;
+  }
+  prev_key_ = left_key;
+  prev_cell_ = left_cell;
+  const std::int32_t ix = gd::unpack_cell_index(key, 2), iy = gd::unpack_cell_index(key, 1);
+  min_ix_ = std::min(min_ix_, ix);
+  max_ix_ = std::max(max_ix_, ix);
+  min_iy_ = std::min(min_iy_, iy);
+  max_iy_ = std::max(max_iy_, iy);
+  return find_or_add_cell(key, ix, iy, gd::unpack_cell_index(key, 0));
 }
 
 // Pass 1 of a build: every point with a cell added to it, in pixel order. A
 // run of points in one cell adds to sums in registers, which are the cell's
 // sums loaded at the run's start and stored at its end: the same additions
-// in the same order as adding each point to the cell itself.
+// in the same order as adding each point to the cell itself (a lane of a
+// vector add is the scalar IEEE add).
 void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
                             const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform) {
   gd::KeyTransform kt;
@@ -107,71 +148,45 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
   kt.inv_cell = inv_cell_;
   const auto* point_f = reinterpret_cast<const float*>(points.data());
   const auto* normal_f = reinterpret_cast<const float*>(normals.data());
-  std::int32_t min_ix = std::numeric_limits<std::int32_t>::max(), max_ix = std::numeric_limits<std::int32_t>::min();
-  std::int32_t min_iy = min_ix, max_iy = max_ix;
+  min_ix_ = min_iy_ = std::numeric_limits<std::int32_t>::max();
+  max_ix_ = max_iy_ = std::numeric_limits<std::int32_t>::min();
+  prev_key_ = gd::kNoCell;
   std::array<std::uint64_t, kKeyBlock> keys;
   std::array<std::uint64_t, kKeyBlock / 64> has_cell, normal_ok;
   const gd::KeyBlock out{keys.data(), has_cell.data(), normal_ok.data()};
   const auto kernel = simd_ ? gd::cell_keys_avx2 : gd::cell_keys_scalar;
   std::uint64_t run_key = gd::kNoCell;
   std::uint32_t run_cell = 0;
-  std::uint64_t prev_key = gd::kNoCell;
-  std::uint32_t prev_cell = 0;
-  float px = 0, py = 0, pz = 0, nx = 0, ny = 0, nz = 0;
+  Sum4 point_sum{}, normal_sum{};
   std::uint32_t n_points = 0, n_normals = 0;
-  const auto store_run = [&] {
-    Accumulator& a = accumulators_[run_cell];
-    a.point_sum = Eigen::Vector3f(px, py, pz);
-    a.normal_sum = Eigen::Vector3f(nx, ny, nz);
-    a.points = n_points;
-    a.normals = n_normals;
-  };
   for (std::size_t start = 0; start < points.size(); start += kKeyBlock) {
     const std::size_t count = std::min(kKeyBlock, points.size() - start);
     kernel(kt, point_f + 3 * start, normal_f + 3 * start, count, out);
     for (std::size_t w = 0; w < (count + 63) / 64; ++w) {
       const std::uint64_t normal_bits = normal_ok[w];
+      const float* p_w = point_f + 3 * (start + 64 * w);
+      const float* n_w = normal_f + 3 * (start + 64 * w);
       for (std::uint64_t bits = has_cell[w]; bits != 0; bits &= bits - 1) {
         const auto b = static_cast<unsigned>(std::countr_zero(bits));
-        const std::size_t j = 64 * w + b;
-        const std::uint64_t key = keys[j];
-        if (key != run_key) {
-          if (run_key != gd::kNoCell) store_run();
-          if (key == prev_key) {
-            // Noise flips many points between two neighbouring cells: the
-            // cell before this run is the next one often enough to skip the hash.
-            std::swap(prev_key, run_key);
-            std::swap(prev_cell, run_cell);
-          } else {
-            const std::int32_t ix = gd::unpack_cell_index(key, 2), iy = gd::unpack_cell_index(key, 1);
-            prev_key = run_key;
-            prev_cell = run_cell;
-            run_cell = find_or_add_cell(key, ix, iy, gd::unpack_cell_index(key, 0));
-            run_key = key;
-            min_ix = std::min(min_ix, ix);
-            max_ix = std::max(max_ix, ix);
-            min_iy = std::min(min_iy, iy);
-            max_iy = std::max(max_iy, iy);
-          }
-          const Accumulator& a = accumulators_[run_cell];
-          px = a.point_sum.x(), py = a.point_sum.y(), pz = a.point_sum.z();
-          nx = a.normal_sum.x(), ny = a.normal_sum.y(), nz = a.normal_sum.z();
-          n_points = a.points;
-          n_normals = a.normals;
+        const std::uint64_t key = keys[64 * w + b];
+        if (key != run_key) [[unlikely]] {
+          if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
+          run_cell = enter_run(key, run_key, run_cell);
+          run_key = key;
+          load_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
         }
-        const float* p = point_f + 3 * (start + j);
-        px += p[0], py += p[1], pz += p[2];
+        const float* p = p_w + 3 * b;
+        point_sum += Sum4{p[0], p[1], p[2], 0.0f};
         ++n_points;
         if ((normal_bits >> b) & 1u) {
-          const float* n = normal_f + 3 * (start + j);
-          nx += n[0], ny += n[1], nz += n[2];
+          const float* n = n_w + 3 * b;
+          normal_sum += Sum4{n[0], n[1], n[2], 0.0f};
           ++n_normals;
         }
       }
     }
   }
-  if (run_key != gd::kNoCell) store_run();
-  min_ix_ = min_ix, max_ix_ = max_ix, min_iy_ = min_iy, max_iy_ = max_iy;
+  if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
 }
 
 void SparseGrid::build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
@@ -264,8 +279,8 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
       GridCell cell;
       cell.iz = a.iz;
       cell.point_count = a.points;
-      cell.mean_point_m = a.point_sum / static_cast<float>(a.points);
-      Eigen::Vector3f normal_sum = a.normal_sum;
+      cell.mean_point_m = Eigen::Map<const Eigen::Vector3f>(a.point_sum) / static_cast<float>(a.points);
+      Eigen::Vector3f normal_sum = Eigen::Map<const Eigen::Vector3f>(a.normal_sum);
       if constexpr (kTransform) {
         cell.mean_point_m = rotation * cell.mean_point_m + translation;
         normal_sum = rotation * normal_sum;

@@ -111,20 +111,26 @@ class SparseGrid {
   void accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
                   const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform);
 
+  // Sums as x, y, z and a lane that stays zero, so that a run's sums move
+  // between a cell and registers in one 16-byte copy each.
   struct Accumulator {
-    Eigen::Vector3f point_sum;
-    Eigen::Vector3f normal_sum;
+    alignas(16) float point_sum[4];
+    alignas(16) float normal_sum[4];
     std::uint32_t points, normals;
     std::int32_t ix, iy, iz;
   };
   std::uint32_t find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz);
+  std::uint32_t enter_run(std::uint64_t key, std::uint64_t left_key, std::uint32_t left_cell);
   void resize_table(std::size_t slots);
 
   double cell_m_;
   float inv_cell_;
   bool simd_;
-  // Bounding box of the cells' (ix, iy) while accumulating.
+  // While accumulating: the bounding box of the cells' (ix, iy), and the cell
+  // of the run before the last (enter_run).
   std::int32_t min_ix_ = 0, max_ix_ = 0, min_iy_ = 0, max_iy_ = 0;
+  std::uint64_t prev_key_ = 0;
+  std::uint32_t prev_cell_ = 0;
   // Frame bounding box of column indices (inclusive min, size).
   std::int32_t box_min_ix_ = 0, box_min_iy_ = 0, box_width_ = 0, box_height_ = 0;
   std::vector<std::int32_t> box_column_;       // box cell -> column index or -1
