@@ -1,4 +1,4 @@
-travd_stage(grid SOURCES sparse_grid.cpp cell_keys.cpp cell_keys_avx2.cpp DEPS travd_core)
+travd_stage(grid SOURCES sparse_grid.cpp sparse_grid_accumulate.cpp cell_keys.cpp cell_keys_avx2.cpp DEPS travd_core)
 # As for the normals: only the kernel TU is built for AVX2 and chosen at run
 # time, so the library still runs on an x86-64 without it.
 set_source_files_properties(cell_keys_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

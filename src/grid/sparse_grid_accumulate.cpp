@@ -1,0 +1,119 @@
+// SparseGrid's pass 1: every point with a cell added to it (see sparse_grid.hpp).
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+#include <limits>
+
+#include "grid/cell_keys.hpp"
+#include "grid/sparse_grid.hpp"
+
+namespace travd {
+namespace {
+
+namespace gd = grid_detail;
+
+// Points per block of keys: the keys and bits (2.1 KB) stay in L1 and so do
+// the block's points and normals (6 KB) between the two passes over them.
+constexpr std::size_t kKeyBlock = 256;
+
+// x, y, z and a zero lane (GCC vector extension: SSE on x86-64, NEON on arm).
+using Sum4 = float __attribute__((vector_size(16)));
+
+template <typename Accumulator>
+void load_sums(const Accumulator& a, Sum4& point_sum, Sum4& normal_sum, std::uint32_t& points, std::uint32_t& normals) {
+  std::memcpy(&point_sum, a.point_sum, sizeof point_sum);
+  std::memcpy(&normal_sum, a.normal_sum, sizeof normal_sum);
+  points = a.points;
+  normals = a.normals;
+}
+template <typename Accumulator>
+void store_sums(Accumulator& a, const Sum4& point_sum, const Sum4& normal_sum, std::uint32_t points,
+                std::uint32_t normals) {
+  std::memcpy(a.point_sum, &point_sum, sizeof point_sum);
+  std::memcpy(a.normal_sum, &normal_sum, sizeof normal_sum);
+  a.points = points;
+  a.normals = normals;
+}
+
+}  // namespace
+
+// The cell of a run of points starting after a run in left_cell. Noise flips
+// many points between two neighbouring cells, so the cell of the run before
+// the left one is tried before the hash.
+std::uint32_t SparseGrid::enter_run(std::uint64_t key, std::uint64_t left_key, std::uint32_t left_cell) {
+  if (key == prev_key_) {
+    const std::uint32_t cell = prev_cell_;
+    prev_key_ = left_key;
+    prev_cell_ = left_cell;
+    return cell;
+  }
+  prev_key_ = left_key;
+  prev_cell_ = left_cell;
+  const std::int32_t ix = gd::unpack_cell_index(key, 2), iy = gd::unpack_cell_index(key, 1);
+  min_ix_ = std::min(min_ix_, ix);
+  max_ix_ = std::max(max_ix_, ix);
+  min_iy_ = std::min(min_iy_, iy);
+  max_iy_ = std::max(max_iy_, iy);
+  return find_or_add_cell(key, ix, iy, gd::unpack_cell_index(key, 0));
+}
+
+// Pass 1 of a build: every point with a cell added to it, in pixel order. A
+// run of points in one cell adds to sums in registers, which are the cell's
+// sums loaded at the run's start and stored at its end: the same additions
+// in the same order as adding each point to the cell itself (a lane of a
+// vector add is the scalar IEEE add).
+void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
+                            const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform) {
+  gd::KeyTransform kt;
+  kt.transform = transform;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) kt.rotation[a][b] = rotation(a, b);
+    kt.translation[a] = translation[a];
+  }
+  kt.inv_cell = inv_cell_;
+  const auto* point_f = reinterpret_cast<const float*>(points.data());
+  const auto* normal_f = reinterpret_cast<const float*>(normals.data());
+  min_ix_ = min_iy_ = std::numeric_limits<std::int32_t>::max();
+  max_ix_ = max_iy_ = std::numeric_limits<std::int32_t>::min();
+  prev_key_ = gd::kNoCell;
+  std::array<std::uint64_t, kKeyBlock> keys;
+  std::array<std::uint64_t, kKeyBlock / 64> has_cell, normal_ok;
+  const gd::KeyBlock out{keys.data(), has_cell.data(), normal_ok.data()};
+  const auto kernel = simd_ ? gd::cell_keys_avx2 : gd::cell_keys_scalar;
+  std::uint64_t run_key = gd::kNoCell;
+  std::uint32_t run_cell = 0;
+  Sum4 point_sum{}, normal_sum{};
+  std::uint32_t n_points = 0, n_normals = 0;
+  for (std::size_t start = 0; start < points.size(); start += kKeyBlock) {
+    const std::size_t count = std::min(kKeyBlock, points.size() - start);
+    kernel(kt, point_f + 3 * start, normal_f + 3 * start, count, out);
+    for (std::size_t w = 0; w < (count + 63) / 64; ++w) {
+      const std::uint64_t normal_bits = normal_ok[w];
+      const float* p_w = point_f + 3 * (start + 64 * w);
+      const float* n_w = normal_f + 3 * (start + 64 * w);
+      for (std::uint64_t bits = has_cell[w]; bits != 0; bits &= bits - 1) {
+        const auto b = static_cast<unsigned>(std::countr_zero(bits));
+        const std::uint64_t key = keys[64 * w + b];
+        if (key != run_key) [[unlikely]] {
+          if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
+          run_cell = enter_run(key, run_key, run_cell);
+          run_key = key;
+          load_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
+        }
+        const float* p = p_w + 3 * b;
+        point_sum += Sum4{p[0], p[1], p[2], 0.0f};
+        ++n_points;
+        if ((normal_bits >> b) & 1u) {
+          const float* n = n_w + 3 * b;
+          normal_sum += Sum4{n[0], n[1], n[2], 0.0f};
+          ++n_normals;
+        }
+      }
+    }
+  }
+  if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
+}
+
+}  // namespace travd
