@@ -6,31 +6,23 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/cpu_features.hpp"
+#include "grid/cell_keys.hpp"
+
+// Pass 1 of a build (the points into their cells) is in sparse_grid_accumulate.cpp.
+
 namespace travd {
 namespace {
 
-// Cell indices are packed into 21 bits each (kMaxCellIndex).
-constexpr int kIndexBits = 21;
-constexpr std::int32_t kIndexBias = 1 << (kIndexBits - 1);
-static_assert(kMaxCellIndex == kIndexBias - 1);
-constexpr float kMaxIndex = static_cast<float>(kMaxCellIndex);
-
-std::uint64_t pack_key(std::int32_t ix, std::int32_t iy, std::int32_t iz) {
-  const auto u = [](std::int32_t v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v + kIndexBias)); };
-  return (u(ix) << (2 * kIndexBits)) | (u(iy) << kIndexBits) | u(iz);
-}
-
-// floor() for |v| < 2^31 without a libm call: baseline x86-64 has no SSE4.1
-// round instruction, and std::floor per coordinate dominated the grid build.
-std::int32_t floor_to_int(float v) {
-  const auto t = static_cast<std::int32_t>(v);  // truncates towards zero
-  return t - static_cast<std::int32_t>(v < static_cast<float>(t));
-}
+namespace gd = grid_detail;
+static_assert(kMaxCellIndex == gd::kIndexBias - 1);
 
 }  // namespace
 
-SparseGrid::SparseGrid(const GridConfig& config)
-    : cell_m_(config.cell_m), inv_cell_(static_cast<float>(1.0 / config.cell_m)) {
+SparseGrid::SparseGrid(const GridConfig& config, GridPath path)
+    : cell_m_(config.cell_m),
+      inv_cell_(static_cast<float>(1.0 / config.cell_m)),
+      simd_(path == GridPath::kSimd && cpu_has_avx2_fma()) {
   if (!(config.cell_m > 0.0) || !std::isfinite(config.cell_m)) {
     throw std::invalid_argument("grid cell_m must be a positive number");
   }
@@ -80,7 +72,7 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
     // Keep the table at most half full; growing reallocates (first frames only).
     std::vector<std::uint64_t> keys;
     keys.reserve(accumulators_.size());
-    for (const Accumulator& a : accumulators_) keys.push_back(pack_key(a.ix, a.iy, a.iz));
+    for (const Accumulator& a : accumulators_) keys.push_back(gd::pack_cell_key(a.ix, a.iy, a.iz));
     resize_table(slot_key_.size() * 2);
     for (std::size_t c = 0; c < keys.size(); ++c) {
       const std::size_t m = slot_key_.size() - 1;
@@ -93,7 +85,7 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
   }
   slot_key_[s] = stored;
   slot_cell_[s] = static_cast<std::uint32_t>(accumulators_.size());
-  accumulators_.push_back(Accumulator{Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero(), 0, 0, ix, iy, iz});
+  accumulators_.push_back(Accumulator{{0.0f, 0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f, 0.0f}, 0, 0, ix, iy, iz});
   return slot_cell_[s];
 }
 
@@ -120,7 +112,7 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
   {
     const std::size_t mask = slot_key_.size() - 1;
     for (const Accumulator& a : accumulators_) {
-      const std::uint64_t key = pack_key(a.ix, a.iy, a.iz);
+      const std::uint64_t key = gd::pack_cell_key(a.ix, a.iy, a.iz);
       std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
       while (slot_key_[s] != key + 1) s = (s + 1) & mask;
       slot_key_[s] = 0;
@@ -128,42 +120,8 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
     accumulators_.clear();
   }
 
-  // Pass 1: move each valid point into the map frame and add it to its cell.
-  std::int32_t min_ix = std::numeric_limits<std::int32_t>::max(), max_ix = std::numeric_limits<std::int32_t>::min();
-  std::int32_t min_iy = min_ix, max_iy = max_ix;
-  std::uint64_t last_key = ~std::uint64_t{0};
-  std::uint32_t last_cell = 0;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3f& p_in = points[i];
-    if (!p_in.allFinite()) continue;
-    // Sums are kept in the input frame and moved into the map frame once per
-    // cell (the transform is affine): only the cell key needs p in the map frame.
-    Eigen::Vector3f p = p_in;
-    if constexpr (kTransform) p = rotation * p_in + translation;
-    const Eigen::Vector3f scaled = p * inv_cell_;
-    // Coordinates whose cell index would not fit the key are garbage in.
-    if (!(std::fabs(scaled.x()) < kMaxIndex && std::fabs(scaled.y()) < kMaxIndex &&
-          std::fabs(scaled.z()) < kMaxIndex)) {
-      continue;
-    }
-    const std::int32_t ix = floor_to_int(scaled.x()), iy = floor_to_int(scaled.y()), iz = floor_to_int(scaled.z());
-    const std::uint64_t key = pack_key(ix, iy, iz);
-    if (key != last_key) {
-      last_cell = find_or_add_cell(key, ix, iy, iz);
-      last_key = key;
-      min_ix = std::min(min_ix, ix);
-      max_ix = std::max(max_ix, ix);
-      min_iy = std::min(min_iy, iy);
-      max_iy = std::max(max_iy, iy);
-    }
-    Accumulator& a = accumulators_[last_cell];
-    a.point_sum += p_in;
-    ++a.points;
-    if (normals[i].allFinite()) {
-      a.normal_sum += normals[i];
-      ++a.normals;
-    }
-  }
+  accumulate(points, normals, rotation, translation, kTransform);
+  const std::int32_t min_ix = min_ix_, max_ix = max_ix_, min_iy = min_iy_, max_iy = max_iy_;
   const std::size_t n_cells = accumulators_.size();
   if (n_cells == 0) {
     box_width_ = box_height_ = 0;
@@ -221,8 +179,8 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
       GridCell cell;
       cell.iz = a.iz;
       cell.point_count = a.points;
-      cell.mean_point_m = a.point_sum / static_cast<float>(a.points);
-      Eigen::Vector3f normal_sum = a.normal_sum;
+      cell.mean_point_m = Eigen::Map<const Eigen::Vector3f>(a.point_sum) / static_cast<float>(a.points);
+      Eigen::Vector3f normal_sum = Eigen::Map<const Eigen::Vector3f>(a.normal_sum);
       if constexpr (kTransform) {
         cell.mean_point_m = rotation * cell.mean_point_m + translation;
         normal_sum = rotation * normal_sum;
