@@ -11,19 +11,16 @@ set(TRAVD_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs in the sui
 # most of src/ (the config library pulls in the pipeline, odometry and every
 # output) and the fuzz stage must stay within its few minutes on two cores.
 # SOURCES_OF takes a small stage library's own source list (not a copy of
-# it), so a file added to that stage cannot leave a fuzz target unlinked.
+# it) with each file's own compile options (an AVX2 kernel's -mavx2), so a
+# file added to that stage cannot leave a fuzz target unlinked.
 function(travd_fuzz name)
   cmake_parse_arguments(ARG "" "" "SOURCES;SOURCES_OF;LIBS" ${ARGN})
   list(TRANSFORM ARG_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/)
   foreach(stage IN LISTS ARG_SOURCES_OF)
     get_target_property(stage_sources ${stage} SOURCES)
     get_target_property(stage_dir ${stage} SOURCE_DIR)
-    foreach(source IN LISTS stage_sources)
-      if(NOT IS_ABSOLUTE ${source})
-        set(source ${stage_dir}/${source})
-      endif()
-      list(APPEND ARG_SOURCES ${source})
-    endforeach()
+    list(TRANSFORM stage_sources PREPEND ${stage_dir}/ REGEX "^[^/]")
+    list(APPEND ARG_SOURCES ${stage_sources})
   endforeach()
   add_executable(fuzz_${name} fuzz_${name}.cpp ${ARG_SOURCES})
   target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
@@ -31,6 +28,19 @@ function(travd_fuzz name)
   target_compile_features(fuzz_${name} PRIVATE cxx_std_20)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  foreach(stage IN LISTS ARG_SOURCES_OF)
+    get_target_property(stage_sources ${stage} SOURCES)
+    get_target_property(stage_dir ${stage} SOURCE_DIR)
+    foreach(source IN LISTS stage_sources)
+      if(NOT IS_ABSOLUTE ${source})
+        set(source ${stage_dir}/${source})
+      endif()
+      get_source_file_property(options ${source} DIRECTORY ${stage_dir} COMPILE_OPTIONS)
+      if(options)
+        set_source_files_properties(${source} TARGET_DIRECTORY fuzz_${name} PROPERTIES COMPILE_OPTIONS "${options}")
+      endif()
+    endforeach()
+  endforeach()
   set(run ${CMAKE_CURRENT_SOURCE_DIR}/run.sh)
   add_test(NAME fuzz_${name}_corpus COMMAND ${run} --replay ${name})
   add_test(NAME fuzz_${name} COMMAND ${run} ${name} ${TRAVD_FUZZ_SECONDS})
@@ -51,11 +61,9 @@ travd_fuzz(status_request SOURCES src/status/status_server.cpp LIBS nlohmann_jso
 # The config needs one validation function each of normals.cpp and
 # shm_map.cpp, and what those files reference.
 travd_fuzz(config SOURCES src/config/config.cpp src/config/config_table.cpp src/core/axis_permutation.cpp
-  src/normals/normals.cpp src/normals/normals_avx2.cpp src/shm/shm_map.cpp
-  SOURCES_OF travd_fuse
+  src/shm/shm_map.cpp
+  SOURCES_OF travd_fuse travd_normals
   LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json travd_version)
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/normals/normals_avx2.cpp TARGET_DIRECTORY fuzz_config
-  PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 travd_fuzz(tum_sequence SOURCES src/acquire/tum_sequence.cpp src/io/png.cpp src/core/geometry.cpp LIBS PkgConfig::PNG)
 travd_fuzz(fakenect_index SOURCES src/kinect/fakenect_dump.cpp LIBS ${CMAKE_DL_LIBS})
 travd_fuzz(png SOURCES src/io/png.cpp LIBS PkgConfig::PNG)
