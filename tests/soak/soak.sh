@@ -124,9 +124,14 @@ set +e
 wait "$travd_pid"
 exit_code=$?
 set -e
-# A clean stop unlinks the name: the reader attached all along sees the stop.
-sleep 1
-stopped=$(grep -c 'STOPPED' "$work/shm_watch.txt" || true)
+# A clean stop unlinks the name: the reader attached all along sees the stop
+# on its next line (every 200 ms; waited for up to 10 s).
+stopped=0
+for _ in $(seq 100); do
+  stopped=$(grep -c 'STOPPED' "$work/shm_watch.txt" || true)
+  ((stopped > 0)) && break
+  sleep 0.1
+done
 rm -f "/dev/shm${shm}"
 
 [[ -n $rss_base ]] || { echo "soak: --seconds must exceed --warmup-s + --sample-s" >&2; exit 2; }
