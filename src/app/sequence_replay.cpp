@@ -76,7 +76,9 @@ SequenceReplayResult replay_sequence(const TumSequence& sequence, const TravdCon
         sequence.load_depth(i, depth, scratch);
         (void)engine.process(depth, camera_to_map);
       }
-      check_gravity(sequence, frame, camera_to_map, config, result);
+      // Without ground truth (and without icp) the pose came from this very
+      // accelerometer: nothing to compare.
+      if (icp || sequence.has_poses()) check_gravity(sequence, frame, camera_to_map, config, result);
       ++result.processed;
       result.trajectory.push_back({frame.timestamp_s, camera_to_map});
       if (after_frame) after_frame(i, engine, camera_to_map);
