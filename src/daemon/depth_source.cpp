@@ -19,9 +19,6 @@ double mean_frame_period_s(const TumSequence& sequence) {
   return span_s / static_cast<double>(sequence.size() - 1);
 }
 
-}  // namespace
-namespace {
-
 std::int64_t to_ns(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
 // Absolute sleep on CLOCK_MONOTONIC: immune to the drift a chain of relative
