@@ -16,4 +16,17 @@ inline bool cpu_has_avx2_fma() {
 #endif
 }
 
+// AVX-512 Foundation, VL (256-bit EVEX forms, registers ymm16-31), DQ and BW;
+// the OS must save the zmm state, which GCC's __builtin_cpu_supports checks.
+inline bool cpu_has_avx512vl() {
+#if defined(__x86_64__) || defined(__i386__)
+  static const bool has = cpu_has_avx2_fma() && __builtin_cpu_supports("avx512f") &&
+                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq") &&
+                          __builtin_cpu_supports("avx512bw");
+  return has;
+#else
+  return false;
+#endif
+}
+
 }  // namespace travd

@@ -281,6 +281,7 @@ void check_normals_config(const NormalsConfig& config, const Intrinsics& intrins
 
 struct NormalEstimator::Impl {
   NormalsPath path = NormalsPath::kScalar;
+  bool avx512vl = false;  // kSimd on an AVX-512 CPU: the kernel's AVX-512VL build
   nd::KernelView view;
   std::vector<double> col_x, col_xq, row_y, row_yq;
   std::vector<float> col_xf, row_yf;
@@ -296,8 +297,9 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   Impl& m = *impl_;
   const int w = intrinsics.width_px;
   const int h = intrinsics.height_px;
-  const bool simd = path == NormalsPath::kSimd && cpu_has_avx2_fma() && w >= 8;
-  m.path = simd ? NormalsPath::kSimd : NormalsPath::kScalar;
+  const bool simd = path != NormalsPath::kScalar && cpu_has_avx2_fma() && w >= 8;
+  m.path = simd ? path : NormalsPath::kScalar;
+  m.avx512vl = simd && path == NormalsPath::kSimd && cpu_has_avx512vl();
 
   const auto padded = [](int n) { return static_cast<std::size_t>(n) + 8; };
   m.col_x.assign(padded(w), 0.0);
@@ -337,11 +339,12 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   k.row_yf = m.row_yf.data();
 
   k.ring_rows = 2 * config.max_half_window_px + 2;
-  // Room for the AVX2 kernel's 8-pixel steps past the last column.
-  k.ring_row_entries = ((w + 1 + 7) / 8) * 8 + 8;
+  // Pads on both sides (normals_kernel.hpp), and room for the AVX2 kernel's
+  // 8-pixel steps past the last column.
+  k.ring_row_entries = nd::kRingPadEntries + ((w + 1 + nd::kRingPadEntries + 7) / 8) * 8 + 8;
   m.ring = AlignedArray<double>(static_cast<std::size_t>(k.ring_rows) * static_cast<std::size_t>(k.ring_row_entries) *
                                 nd::kEntryDoubles);
-  k.ring = m.ring.data();
+  k.ring = m.ring.data() + static_cast<std::ptrdiff_t>(nd::kRingPadEntries) * nd::kEntryDoubles;
   if (simd) {
     k.padded_row_floats = ((nd::kRowPadFloats + w + 16 + 7) / 8) * 8;
     m.padded_rows = AlignedArray<float>(2 * static_cast<std::size_t>(k.padded_row_floats));
@@ -374,7 +377,9 @@ void NormalEstimator::compute(const DepthImage& depth, NormalImage& out) {
     out.resize(k.width_px, k.height_px);
   }
   const nd::KernelFrame frame{depth.depth_m.data(), out.points_m.data()->data(), out.normals.data()->data()};
-  if (impl_->path == NormalsPath::kSimd) {
+  if (impl_->avx512vl) {
+    nd::compute_normals_avx512vl(k, frame);
+  } else if (impl_->path != NormalsPath::kScalar) {
     nd::compute_normals_avx2(k, frame);
   } else {
     ScalarKernel(k, frame).run();

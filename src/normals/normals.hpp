@@ -76,7 +76,12 @@ inline constexpr int kMaxSupportedImagePixels = 640 * 480;
 enum class NormalsPath : std::uint8_t {
   kScalar,  // reference: straightforward per pixel, Eigen's direct 3x3 solver
   kSimd,    // vectorised: AVX2+FMA when the CPU has them and the image is at
-            // least 8 pixels wide, else falls back to kScalar
+            // least 8 pixels wide, else falls back to kScalar. On a CPU with
+            // AVX-512 F/VL/DQ/BW the same kernel source runs as built for it
+            // (32 vector registers instead of 16, so no spills; still 256-bit
+            // operations, bit-identical output)
+  kAvx2,    // the AVX2 build of that kernel even where AVX-512 is present (for
+            // tests and before / after benchmarks); else as kSimd
 };
 
 // The constructor's check of config against a camera: throws
@@ -104,7 +109,9 @@ class NormalEstimator {
   // rewritten on every call.
   void compute(const DepthImage& depth, NormalImage& out);
 
-  // The path actually used (kSimd degrades to kScalar without AVX2).
+  // The path actually used: the one asked for, except that kSimd and kAvx2
+  // degrade to kScalar without AVX2 (kSimd is reported whichever of the
+  // kernel's two builds runs).
   // A moved-from estimator may only be destroyed or assigned to.
   [[nodiscard]] NormalsPath path() const;
 

@@ -32,6 +32,7 @@ using Index = std::ptrdiff_t;
 // GCC does not inline every helper on its own at -O2 (a Sym3 returned through
 // the stack cost 10 % of the frame); these are all meant to dissolve.
 #define TRAVD_INLINE [[gnu::always_inline]] inline
+#define TRAVD_LAMBDA_INLINE __attribute__((always_inline))
 
 TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
 TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
@@ -71,15 +72,12 @@ TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
   _mm256_storeu_ps(dst + 16, o2);
 }
 
-// Sums of one integral entry over columns [c0, c1) and the rows between the
-// top and bottom integral rows: (B[c1] - B[c0]) - (T[c1] - T[c0]), each
-// difference a partial sum below 2^53, so exact.
-TRAVD_INLINE void window_sum(const double* top, const double* bottom, Index c0, Index c1, __m256d& s0, __m256d& s1,
-                             __m256d& s2) {
-  const double* t0 = top + c0 * kEntryDoubles;
-  const double* t1 = top + c1 * kEntryDoubles;
-  const double* b0 = bottom + c0 * kEntryDoubles;
-  const double* b1 = bottom + c1 * kEntryDoubles;
+// Sums of one integral entry over the window whose corner entries are at
+// t0 / t1 (top row, left / right column) and b0 / b1 (bottom row):
+// (B[c1] - B[c0]) - (T[c1] - T[c0]), each difference a partial sum below
+// 2^53, so exact.
+TRAVD_INLINE void window_sum(const double* t0, const double* t1, const double* b0, const double* b1, __m256d& s0,
+                             __m256d& s1, __m256d& s2) {
   s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
                      _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
   s1 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 4), _mm256_load_pd(b0 + 4)),
@@ -284,6 +282,17 @@ class Avx2Kernel {
       accumulate(prev, out, at + 2 * kEntryDoubles, z, xz, edges, acc0, acc1, acc2);
       accumulate(prev, out, at + 3 * kEntryDoubles, n, yy, spare, acc0, acc1, acc2);
     }
+    // The right pad repeats entry w, so output_row may read columns past w.
+    const double* last = out + static_cast<Index>(k_.width_px) * kEntryDoubles;
+    const __m256d e0 = _mm256_load_pd(last);
+    const __m256d e1 = _mm256_load_pd(last + 4);
+    const __m256d e2 = _mm256_load_pd(last + 8);
+    for (int j = 1; j <= kRingPadEntries; ++j) {
+      double* pad = out + static_cast<Index>(k_.width_px + j) * kEntryDoubles;
+      _mm256_store_pd(pad, e0);
+      _mm256_store_pd(pad + 4, e1);
+      _mm256_store_pd(pad + 8, e2);
+    }
   }
 
   // One pixel's entry into the running row prefix, plus the integral row above.
@@ -297,11 +306,16 @@ class Avx2Kernel {
     _mm256_store_pd(out + at + 8, _mm256_add_pd(_mm256_load_pd(prev + at + 8), acc2));
   }
 
-  // Per output row: integral rows and row counts for every half window.
+  // Per output row and half window k, the four corner entries of the window
+  // of pixel 0: columns -k and k + 1 of the top and bottom integral rows.
+  // Pixel u's corners are these + u entries. Columns left of 0 and right of w
+  // need no clipping: the ring's pads repeat entries 0 and w (see
+  // normals_kernel.hpp), which is what clipping to the image would read.
   struct RowWindows {
-    const double* top[kMaxHalfWindowPx + 1];
-    const double* bottom[kMaxHalfWindowPx + 1];
-    int rows[kMaxHalfWindowPx + 1];
+    const double* top_left[kMaxHalfWindowPx + 1];
+    const double* top_right[kMaxHalfWindowPx + 1];
+    const double* bottom_left[kMaxHalfWindowPx + 1];
+    const double* bottom_right[kMaxHalfWindowPx + 1];
   };
 
   // Validity and float covariance of 4 pixels starting at column u4.
@@ -313,7 +327,6 @@ class Avx2Kernel {
   };
 
   TRAVD_INLINE Quad covariance4(const RowWindows& wins, int v, int u4, __m128 z4) const {
-    const int w = k_.width_px;
     const __m256d one = _mm256_set1_pd(1.0);
     const __m256d zero = _mm256_setzero_pd();
     const __m256d zd = _mm256_cvtps_pd(z4);
@@ -325,25 +338,31 @@ class Avx2Kernel {
     // masked out at the end (max_pd returns its second operand for NaN).
     __m256d q = _mm256_div_pd(_mm256_set1_pd(k_.half_window_numerator), zd);
     q = _mm256_min_pd(_mm256_max_pd(q, _mm256_set1_pd(k_.min_half_window_px)), _mm256_set1_pd(k_.max_half_window_px));
+    const __m128i half = _mm256_cvttpd_epi32(_mm256_add_pd(q, _mm256_set1_pd(0.5)));
     alignas(16) int halves[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(halves), _mm256_cvttpd_epi32(_mm256_add_pd(q, _mm256_set1_pd(0.5))));
+    _mm_store_si128(reinterpret_cast<__m128i*>(halves), half);
 
-    alignas(16) int areas[4];
-    Index c0[4];
-    Index c1[4];
-    for (int j = 0; j < 4; ++j) {
-      const int half = halves[j];
-      const int first = max_int(u4 + j - half, 0);
-      const int last = min_int(u4 + j + half + 1, w);
-      areas[j] = (last - first) * wins.rows[half];
-      c0[j] = first;
-      c1[j] = last;
-    }
+    // The clipped window's area, 4-wide: (columns in the image) x (rows in it).
+    const __m128i cols = _mm_add_epi32(_mm_set1_epi32(u4), _mm_setr_epi32(0, 1, 2, 3));
+    const __m128i first = _mm_max_epi32(_mm_sub_epi32(cols, half), _mm_setzero_si128());
+    const __m128i last = _mm_min_epi32(_mm_add_epi32(_mm_add_epi32(cols, half), _mm_set1_epi32(1)),
+                                       _mm_set1_epi32(k_.width_px));
+    const __m128i row0 = _mm_max_epi32(_mm_sub_epi32(_mm_set1_epi32(v), half), _mm_setzero_si128());
+    const __m128i row1 = _mm_min_epi32(_mm_add_epi32(_mm_set1_epi32(v + 1), half), _mm_set1_epi32(k_.height_px));
+    const __m128i areas = _mm_mullo_epi32(_mm_sub_epi32(last, first), _mm_sub_epi32(row1, row0));
+
     __m256d px, py, pz, n, sxx, sxy, sxz, syy, syz, szz, edges, spare;
-    window_sum(wins.top[halves[0]], wins.bottom[halves[0]], c0[0], c1[0], px, sxx, syz);
-    window_sum(wins.top[halves[1]], wins.bottom[halves[1]], c0[1], c1[1], py, sxy, szz);
-    window_sum(wins.top[halves[2]], wins.bottom[halves[2]], c0[2], c1[2], pz, sxz, edges);
-    window_sum(wins.top[halves[3]], wins.bottom[halves[3]], c0[3], c1[3], n, syy, spare);
+    const Index at = static_cast<Index>(u4) * kEntryDoubles;
+    const auto sum = [&](int j, __m256d& s0, __m256d& s1, __m256d& s2) TRAVD_LAMBDA_INLINE {
+      const int k = halves[j];
+      const Index o = at + j * kEntryDoubles;
+      window_sum(wins.top_left[k] + o, wins.top_right[k] + o, wins.bottom_left[k] + o, wins.bottom_right[k] + o, s0, s1,
+                 s2);
+    };
+    sum(0, px, sxx, syz);
+    sum(1, py, sxy, szz);
+    sum(2, pz, sxz, edges);
+    sum(3, n, syy, spare);
     transpose4(px, py, pz, n);
     transpose4(sxx, sxy, sxz, syy);
     transpose4(syz, szz, edges, spare);
@@ -361,7 +380,7 @@ class Avx2Kernel {
     const __m256d m2 = _mm256_add_pd(_mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(cxx, cyy), _mm256_mul_pd(cxy, cxy)),
                                                    _mm256_sub_pd(_mm256_mul_pd(cxx, czz), _mm256_mul_pd(cxz, cxz))),
                                      _mm256_sub_pd(_mm256_mul_pd(cyy, czz), _mm256_mul_pd(cyz, cyz)));
-    const __m256d area = _mm256_cvtepi32_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(areas)));
+    const __m256d area = _mm256_cvtepi32_pd(areas);
     const __m256d enough = _mm256_cmp_pd(n, _mm256_mul_pd(_mm256_set1_pd(k_.min_valid_fraction), area), _CMP_GE_OQ);
     const __m256d no_edge = _mm256_cmp_pd(edges, zero, _CMP_EQ_OQ);
     const __m256d spread = _mm256_and_pd(
@@ -382,11 +401,12 @@ class Avx2Kernel {
     const int w = k_.width_px;
     RowWindows wins;
     for (int half = 0; half <= k_.max_half_window_px; ++half) {
-      const int r0 = max_int(v - half, 0);
-      const int r1 = min_int(v + half + 1, k_.height_px);
-      wins.top[half] = slot(r0);
-      wins.bottom[half] = slot(r1);
-      wins.rows[half] = r1 - r0;
+      const double* top = slot(max_int(v - half, 0));
+      const double* bottom = slot(min_int(v + half + 1, k_.height_px));
+      wins.top_left[half] = top - static_cast<Index>(half) * kEntryDoubles;
+      wins.top_right[half] = top + static_cast<Index>(half + 1) * kEntryDoubles;
+      wins.bottom_left[half] = bottom - static_cast<Index>(half) * kEntryDoubles;
+      wins.bottom_right[half] = bottom + static_cast<Index>(half + 1) * kEntryDoubles;
     }
     const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
     const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
@@ -443,6 +463,10 @@ class Avx2Kernel {
 
 }  // namespace
 
-void compute_normals_avx2(const KernelView& view, const KernelFrame& frame) { Avx2Kernel(view, frame).run(); }
+// normals_avx512vl.cpp builds this file again under another name.
+#ifndef TRAVD_NORMALS_KERNEL_ENTRY
+#define TRAVD_NORMALS_KERNEL_ENTRY compute_normals_avx2
+#endif
+void TRAVD_NORMALS_KERNEL_ENTRY(const KernelView& view, const KernelFrame& frame) { Avx2Kernel(view, frame).run(); }
 
 }  // namespace travd::normals_detail

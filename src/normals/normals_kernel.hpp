@@ -42,6 +42,9 @@ inline constexpr int kRowPadFloats = 8;
 // header must not); normals.cpp static_asserts that the two agree.
 inline constexpr int kMaxHalfWindowPx = 16;
 
+// Entries of padding on each side of an integral row (see KernelView::ring).
+inline constexpr int kRingPadEntries = kMaxHalfWindowPx;
+
 // Everything a kernel needs; owned by NormalEstimator::Impl, sized once.
 struct KernelView {
   int width_px = 0;
@@ -73,9 +76,14 @@ struct KernelView {
   const float* row_yf = nullptr;
 
   // Rolling band of integral-image rows: integral row i (sums over image rows
-  // < i and, at entry j, columns < j) lives in ring slot i % ring_rows. Each
-  // slot holds ring_row_entries >= width_px + 4 entries, entry 0 always zero.
-  // ring_rows = 2 * max_half_window_px + 2, enough for rows v-k .. v+k+1.
+  // < i and, at entry j, columns < j) lives in ring slot i % ring_rows, which
+  // begins at ring + (i % ring_rows) * ring_row_entries * kEntryDoubles.
+  // Entry 0 is always zero; ring_rows = 2 * max_half_window_px + 2, enough for
+  // rows v-k .. v+k+1. Each slot also has kRingPadEntries entries before entry
+  // 0 (always zero) and at least kRingPadEntries after entry width_px; the
+  // AVX2 kernel fills the latter with copies of entry width_px, so a window's
+  // corner column u-k or u+k+1 may be read unclipped and gives what the
+  // column clipped to [0, width_px] would (the scalar kernel clips instead).
   double* ring = nullptr;
   int ring_rows = 0;
   std::ptrdiff_t ring_row_entries = 0;
@@ -100,5 +108,9 @@ struct KernelFrame {
 // Defined in normals_avx2.cpp; call only when the CPU has AVX2 and FMA and
 // width_px >= 8.
 void compute_normals_avx2(const KernelView& view, const KernelFrame& frame);
+// The same source built for AVX-512 F/VL/DQ/BW (normals_avx512vl.cpp): the
+// same 256-bit operations in the same order, so bit-identical output, but 32
+// vector registers. Call only when cpu_has_avx512vl() and width_px >= 8.
+void compute_normals_avx512vl(const KernelView& view, const KernelFrame& frame);
 
 }  // namespace travd::normals_detail
