@@ -16,137 +16,18 @@
 //     the error shrinks as (l1 / l2)^8, with no branches.
 //
 // Only intrinsics and functions with internal linkage live here (see
-// normals_kernel.hpp for why nothing from Eigen or std may be instantiated).
+// normals_kernel.hpp for why nothing from Eigen or std may be instantiated);
+// the vector helpers and the eigen step are in normals_avx2_simd.hpp.
 
 #include <immintrin.h>
 
 #include <cstddef>
 
+#include "normals/normals_avx2_simd.hpp"
 #include "normals/normals_kernel.hpp"
 
 namespace travd::normals_detail {
 namespace {
-
-using Index = std::ptrdiff_t;
-
-// GCC does not inline every helper on its own at -O2 (a Sym3 returned through
-// the stack cost 10 % of the frame); these are all meant to dissolve.
-#define TRAVD_INLINE [[gnu::always_inline]] inline
-#define TRAVD_LAMBDA_INLINE __attribute__((always_inline))
-
-TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
-TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
-
-TRAVD_INLINE __m256d round_half_even(__m256d v) {
-  return _mm256_round_pd(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-}
-
-// Rows r0..r3 become columns: afterwards r_i holds lane i of each input.
-TRAVD_INLINE void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3) {
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1);
-  const __m256d t1 = _mm256_unpackhi_pd(r0, r1);
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
-  const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
-  r0 = _mm256_permute2f128_pd(t0, t2, 0x20);
-  r1 = _mm256_permute2f128_pd(t1, t3, 0x20);
-  r2 = _mm256_permute2f128_pd(t0, t2, 0x31);
-  r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
-// Eight (x, y, z) triples to 24 packed floats.
-TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
-  const __m256i i0 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
-  const __m256i i1 = _mm256_setr_epi32(2, 3, 3, 3, 4, 4, 4, 5);
-  const __m256i i2 = _mm256_setr_epi32(5, 5, 6, 6, 6, 7, 7, 7);
-  const __m256 o0 =
-      _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, i0), _mm256_permutevar8x32_ps(y, i0), 0x92),
-                      _mm256_permutevar8x32_ps(z, i0), 0x24);
-  const __m256 o1 =
-      _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, i1), _mm256_permutevar8x32_ps(y, i1), 0x24),
-                      _mm256_permutevar8x32_ps(z, i1), 0x49);
-  const __m256 o2 =
-      _mm256_blend_ps(_mm256_blend_ps(_mm256_permutevar8x32_ps(x, i2), _mm256_permutevar8x32_ps(y, i2), 0x49),
-                      _mm256_permutevar8x32_ps(z, i2), 0x92);
-  _mm256_storeu_ps(dst, o0);
-  _mm256_storeu_ps(dst + 8, o1);
-  _mm256_storeu_ps(dst + 16, o2);
-}
-
-// Sums of one integral entry over the window whose corner entries are at
-// t0 / t1 (top row, left / right column) and b0 / b1 (bottom row):
-// (B[c1] - B[c0]) - (T[c1] - T[c0]), each difference a partial sum below
-// 2^53, so exact.
-TRAVD_INLINE void window_sum(const double* t0, const double* t1, const double* b0, const double* b1, __m256d& s0,
-                             __m256d& s1, __m256d& s2) {
-  s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
-                     _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
-  s1 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 4), _mm256_load_pd(b0 + 4)),
-                     _mm256_sub_pd(_mm256_load_pd(t1 + 4), _mm256_load_pd(t0 + 4)));
-  s2 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 8), _mm256_load_pd(b0 + 8)),
-                     _mm256_sub_pd(_mm256_load_pd(t1 + 8), _mm256_load_pd(t0 + 8)));
-}
-
-struct Sym3 {
-  __m256 xx, xy, xz, yy, yz, zz;
-};
-
-TRAVD_INLINE Sym3 square(const Sym3& a) {
-  Sym3 b;
-  b.xx = _mm256_fmadd_ps(a.xx, a.xx, _mm256_fmadd_ps(a.xy, a.xy, _mm256_mul_ps(a.xz, a.xz)));
-  b.xy = _mm256_fmadd_ps(a.xx, a.xy, _mm256_fmadd_ps(a.xy, a.yy, _mm256_mul_ps(a.xz, a.yz)));
-  b.xz = _mm256_fmadd_ps(a.xx, a.xz, _mm256_fmadd_ps(a.xy, a.yz, _mm256_mul_ps(a.xz, a.zz)));
-  b.yy = _mm256_fmadd_ps(a.xy, a.xy, _mm256_fmadd_ps(a.yy, a.yy, _mm256_mul_ps(a.yz, a.yz)));
-  b.yz = _mm256_fmadd_ps(a.xy, a.xz, _mm256_fmadd_ps(a.yy, a.yz, _mm256_mul_ps(a.yz, a.zz)));
-  b.zz = _mm256_fmadd_ps(a.xz, a.xz, _mm256_fmadd_ps(a.yz, a.yz, _mm256_mul_ps(a.zz, a.zz)));
-  return b;
-}
-
-// Unit eigenvector of the smallest eigenvalue of 8 covariances. C needs no
-// scaling: its entries are below 2^53 ~ 9e15, so adj(C) stays below 1e32, and
-// for a window that passed the spread test adj(C) is not small (its trace is
-// m2 >= 1e-3 tr^2 with tr >= 1 quantum^2).
-TRAVD_INLINE void smallest_eigenvector(const Sym3& c, __m256& nx, __m256& ny, __m256& nz) {
-  Sym3 a;
-  a.xx = _mm256_fmsub_ps(c.yy, c.zz, _mm256_mul_ps(c.yz, c.yz));
-  a.xy = _mm256_fmsub_ps(c.xz, c.yz, _mm256_mul_ps(c.xy, c.zz));
-  a.xz = _mm256_fmsub_ps(c.xy, c.yz, _mm256_mul_ps(c.xz, c.yy));
-  a.yy = _mm256_fmsub_ps(c.xx, c.zz, _mm256_mul_ps(c.xz, c.xz));
-  a.yz = _mm256_fmsub_ps(c.xy, c.xz, _mm256_mul_ps(c.xx, c.yz));
-  a.zz = _mm256_fmsub_ps(c.xx, c.yy, _mm256_mul_ps(c.xy, c.xy));
-  // Scale adj(C) to trace ~1 (any scale will do, so the 12-bit reciprocal is
-  // enough) so that adj^8 neither overflows nor underflows.
-  const __m256 inv_trace = _mm256_rcp_ps(_mm256_add_ps(_mm256_add_ps(a.xx, a.yy), a.zz));
-  a.xx = _mm256_mul_ps(a.xx, inv_trace);
-  a.xy = _mm256_mul_ps(a.xy, inv_trace);
-  a.xz = _mm256_mul_ps(a.xz, inv_trace);
-  a.yy = _mm256_mul_ps(a.yy, inv_trace);
-  a.yz = _mm256_mul_ps(a.yz, inv_trace);
-  a.zz = _mm256_mul_ps(a.zz, inv_trace);
-  const Sym3 b = square(square(a));  // adj^4 / tr^4
-
-  // The column with the largest diagonal has the largest share of the
-  // dominant eigenvector; one more product gives adj^8 applied to a basis vector.
-  const __m256 pick_y = _mm256_cmp_ps(b.yy, b.xx, _CMP_GT_OQ);
-  const __m256 diag_xy = _mm256_max_ps(b.xx, b.yy);
-  const __m256 pick_z = _mm256_cmp_ps(b.zz, diag_xy, _CMP_GT_OQ);
-  __m256 vx = _mm256_blendv_ps(b.xx, b.xy, pick_y);
-  __m256 vy = _mm256_blendv_ps(b.xy, b.yy, pick_y);
-  __m256 vz = _mm256_blendv_ps(b.xz, b.yz, pick_y);
-  vx = _mm256_blendv_ps(vx, b.xz, pick_z);
-  vy = _mm256_blendv_ps(vy, b.yz, pick_z);
-  vz = _mm256_blendv_ps(vz, b.zz, pick_z);
-  const __m256 wx = _mm256_fmadd_ps(b.xx, vx, _mm256_fmadd_ps(b.xy, vy, _mm256_mul_ps(b.xz, vz)));
-  const __m256 wy = _mm256_fmadd_ps(b.xy, vx, _mm256_fmadd_ps(b.yy, vy, _mm256_mul_ps(b.yz, vz)));
-  const __m256 wz = _mm256_fmadd_ps(b.xz, vx, _mm256_fmadd_ps(b.yz, vy, _mm256_mul_ps(b.zz, vz)));
-  const __m256 len2 = _mm256_fmadd_ps(wx, wx, _mm256_fmadd_ps(wy, wy, _mm256_mul_ps(wz, wz)));
-  // rsqrt plus one Newton step: |n| = 1 to ~1e-7, far cheaper than sqrt + div.
-  const __m256 r = _mm256_rsqrt_ps(len2);
-  const __m256 inv_len = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), r),
-                                       _mm256_fnmadd_ps(_mm256_mul_ps(len2, r), r, _mm256_set1_ps(3.0f)));
-  nx = _mm256_mul_ps(wx, inv_len);
-  ny = _mm256_mul_ps(wy, inv_len);
-  nz = _mm256_mul_ps(wz, inv_len);
-}
 
 class Avx2Kernel {
  public:
