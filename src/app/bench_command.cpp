@@ -92,7 +92,7 @@ int run_bench(const BenchOptions& options) {
               "median of %zu runs after %zu warm-up\n",
               options.frame.depth_png.c_str(), frame.depth.width_px, frame.depth.height_px, stats.valid_points,
               stats.valid_normals, stats.columns, stats.non_traversable_columns,
-              engine.normals_path() == NormalsPath::kSimd ? "AVX2" : "scalar", options.repeat, kWarmupFrames);
+              engine.normals_kernel_name(), options.repeat, kWarmupFrames);
   std::printf("  %-50s %9s\n", "stage", "ms");
   std::printf("  %-50s %9.3f\n", "normals (depth -> points, normals)", normals);
   std::printf("  %-50s %9.3f\n", "grid (sparse 4 cm cells)", grid);

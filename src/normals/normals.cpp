@@ -363,6 +363,11 @@ NormalEstimator& NormalEstimator::operator=(NormalEstimator&&) noexcept = defaul
 
 NormalsPath NormalEstimator::path() const { return impl_->path; }
 
+const char* NormalEstimator::kernel_name() const {
+  if (impl_->avx512vl) return "AVX-512VL";
+  return impl_->path == NormalsPath::kScalar ? "scalar" : "AVX2";
+}
+
 void NormalEstimator::compute(const DepthImage& depth, NormalImage& out) {
   const nd::KernelView& k = impl_->view;
   const auto pixels = static_cast<std::size_t>(k.width_px) * static_cast<std::size_t>(k.height_px);

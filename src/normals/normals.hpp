@@ -114,6 +114,8 @@ class NormalEstimator {
   // kernel's two builds runs).
   // A moved-from estimator may only be destroyed or assigned to.
   [[nodiscard]] NormalsPath path() const;
+  // The kernel build that runs, for reports: "AVX-512VL", "AVX2" or "scalar".
+  [[nodiscard]] const char* kernel_name() const;
 
  private:
   struct Impl;

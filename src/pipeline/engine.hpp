@@ -39,7 +39,7 @@ class Engine {
   [[nodiscard]] const TraversabilityMap& map() const { return map_; }
   [[nodiscard]] TraversabilityMap& map() { return map_; }
   [[nodiscard]] const Intrinsics& intrinsics() const { return intrinsics_; }
-  [[nodiscard]] NormalsPath normals_path() const { return normals_step_.path(); }
+  [[nodiscard]] const char* normals_kernel_name() const { return normals_step_.kernel_name(); }
 
  private:
   Intrinsics intrinsics_;
