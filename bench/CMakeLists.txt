@@ -37,3 +37,9 @@ else()
   message(STATUS "bench_pcl_anchor: PCL 1.13 not found (apt-get install libpcl-dev): the anchor will say skipped")
   target_compile_definitions(bench_pcl_anchor PRIVATE TRAVD_HAVE_PCL=0)
 endif()
+
+# A simulated sequence as a fakenect dump, for bench/daemon_latency.sh's live
+# Kinect path (the writer the daemon's fakenect tests use).
+add_executable(make_fakenect_dump make_fakenect_dump.cpp)
+target_link_libraries(make_fakenect_dump PRIVATE travd_acquire travd_kinect travd_config travd_warnings)
+target_include_directories(make_fakenect_dump PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)

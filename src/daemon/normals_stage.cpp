@@ -1,8 +1,11 @@
 #include "daemon/normals_stage.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "core/error.hpp"
 #include "travd/travd_shm.h"
@@ -24,7 +27,16 @@ NormalsStage::NormalsStage(const NormalsConfig& config, const Intrinsics& intrin
     : step_(make_step(config, intrinsics)) {}
 
 void NormalsStage::run(PipelineState& pipeline) {
+  std::optional<std::uint16_t> buffer;  // claimed before a frame is taken, kept across empty waits
   while (pipeline.keep_running(Stage::kNormals)) {
+    if (!buffer) buffer = pipeline.pool.claim_normals();
+    if (!buffer) {
+      // All three are queued into or being labelled: the label stage is
+      // behind and frees one within its frame time. Waiting here, before
+      // take(), means the frame taken afterwards is the newest.
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      continue;
+    }
     const auto index = pipeline.take(Stage::kNormals);
     if (!index) continue;
     FrameSlot& slot = pipeline.pool.slot(*index);
@@ -35,10 +47,13 @@ void NormalsStage::run(PipelineState& pipeline) {
     if (static_cast<double>(valid) < kMinValidDepthFraction * static_cast<double>(slot.depth.depth_m.size())) {
       slot.degraded_bits |= TRAVD_SHM_DEGRADED_TRUNCATED_VIEW;
     }
-    step_.run(slot.depth, slot.normals);
+    pipeline.pool.attach_normals(*index, *buffer);
+    buffer.reset();
+    step_.run(slot.depth, *slot.normals);
     pipeline.finish(Stage::kNormals, slot, start_ns);
     pipeline.hand_on(*index, Stage::kLabel);
   }
+  if (buffer) pipeline.pool.release_normals_buffer(*buffer);
 }
 
 }  // namespace travd::daemon

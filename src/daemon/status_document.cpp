@@ -43,6 +43,8 @@ nlohmann::json frames_json(const PipelineState& p, double rate_hz) {
           {"rate_hz", rate_hz},
           {"in_flight", p.pool.in_flight()},
           {"pool_slots", p.pool.size()},
+          {"normals_buffers", p.pool.normals_buffers()},
+          {"normals_buffers_in_use", p.pool.normals_in_use()},
           {"queue_policy", p.policy == QueuePolicy::kEvery ? "every_frame" : "newest_frame"}};
 }
 

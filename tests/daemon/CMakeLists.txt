@@ -43,5 +43,8 @@ add_dependencies(test_daemon_signals travd travd-sim daemon_shm_probe travd-shm-
 # The pipeline in-process (lead's): allocations, drops, staleness, stop, progress.
 travd_test(daemon_pipeline SOURCES test_pipeline.cpp test_gravity_choice.cpp test_replay_source.cpp DEPS travd_daemon)
 
+# The frame pool and its normals buffers.
+travd_test(frame_pool SOURCES test_frame_pool.cpp DEPS travd_daemon LABELS unit)
+
 # The snapshot's path ring (kept on the daemon's main thread).
 travd_test(pose_trail SOURCES test_pose_trail.cpp DEPS travd_core LABELS unit)
