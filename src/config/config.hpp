@@ -105,7 +105,11 @@ struct DaemonConfig {
   DepthSourceKind source = DepthSourceKind::kReplay;
   GravitySourceKind gravity = GravitySourceKind::kReplay;
   GravityFallback gravity_fallback = GravityFallback::kNone;  // used while the primary gravity is stale
-  int frame_pool_slots = 8;  // depth frames in flight through the pipeline at most
+  // Depth frames in flight through the pipeline at most. Six: one being
+  // acquired, one queued into normals, three with the pool's normals buffers
+  // (normals to label), one in fusion; more would only hold frames that an
+  // overloaded pipeline drops for newer ones.
+  int frame_pool_slots = 6;
   double input_stale_s = 0.5;             // no depth frame for this long: the map is flagged degraded
 };
 

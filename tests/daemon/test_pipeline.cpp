@@ -319,7 +319,7 @@ TEST_CASE("pipeline: a flood of frames is thinned to the newest, and counted", "
   CHECK(processed + dropped + status["frames"]["in_flight"].get<std::uint64_t>() >= acquired);
   // Dropping keeps the map fresh: a frame waits for at most the one in front
   // of it, so arrival-to-publish stays within a few stage times. Processing
-  // a backlog in order would cost up to a pool's worth (8) of normals times.
+  // a backlog in order would cost up to a pool's worth (6) of normals times.
   // (A ratio of times measured in the same run, so it holds on a slow or
   // sanitized build too.)
   double stage_sum_ms = 0.0;
