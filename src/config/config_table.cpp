@@ -151,6 +151,8 @@ const std::array kFields = {
           "apply the step rule across drop edges hidden in their own shadow (beyond the paper)"},
     Field{TRAVD_CONFIG_KEY(label, distrust_truncated_columns), {}, "",
           "no traversable verdict near a column cut by the image border (false = paper)"},
+    Field{TRAVD_CONFIG_KEY(label, shadow_edge_max_range_m), closed(0.0, kMaxSupportedDepthM), "m",
+          "the same near a shadow edge nearer than this (0 = off)"},
     // [fuse]
     Field{TRAVD_CONFIG_KEY(fuse, min_probability), open_open(0.0, 0.5), "",
           "lower clamp of the non-traversable probability; < 0.5 - unknown_band"},

@@ -1,7 +1,10 @@
 #include "label/drop_edges.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
+#include <limits>
 
 #include "grid/sparse_grid.hpp"
 
@@ -25,7 +28,8 @@ void keep_one_per_column(std::vector<ColumnEntry>& entries, Preference preferred
 }  // namespace
 
 void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
-                     double jump_m_at_1m, std::vector<DropEdge>& out) {
+                     double jump_m_at_1m, std::vector<DropEdge>& out, std::vector<TruncatedColumn>* shadows,
+                     double shadow_max_range_m) {
   out.clear();
   const int w = image.width_px, h = image.height_px;
   const Eigen::Matrix3f r = camera_to_map.rotation().cast<float>();
@@ -35,12 +39,35 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   const auto inv_cell = static_cast<float>(1.0 / cell_m);
   const auto half_cell = static_cast<float>(0.5 * cell_m);
 
+  const auto shadow_range = static_cast<float>(shadow_max_range_m);
+  // A far side lower by less than this is the same surface seen at a slant.
+  constexpr float kShadowLowerM = 0.02f;
+  // Edge pixels are tens of thousands in a few hundred columns on a real
+  // frame: a small direct-mapped set of the columns added skips most repeats
+  // and keeps the sort below short (a miss only costs a repeat).
+  std::array<std::uint64_t, 1024> added;
+  added.fill(~std::uint64_t{0});
+  // The near pixel of a shadow edge (far_z_m NaN: no return).
+  auto shadow = [&](std::size_t near_i, const Eigen::Vector3f& near_map, float far_z_m) {
+    if (!(image.points_m[near_i].z() < shadow_range)) return;
+    if (!(std::isnan(far_z_m) || far_z_m < near_map.z() - kShadowLowerM)) return;
+    const auto ix = cell_index_of_scaled(near_map.x() * inv_cell), iy = cell_index_of_scaled(near_map.y() * inv_cell);
+    if (!ix || !iy) return;
+    const std::uint64_t key = (std::uint64_t{static_cast<std::uint32_t>(*ix)} << 32) | static_cast<std::uint32_t>(*iy);
+    std::uint64_t& slot = added[(static_cast<std::uint32_t>(*ix) * 73856093u ^ static_cast<std::uint32_t>(*iy) * 19349663u) & 1023u];
+    if (slot == key) return;
+    slot = key;
+    shadows->push_back(TruncatedColumn{*ix, *iy, true});
+  };
   // Called only for pairs whose far pixel lies beyond the jump threshold.
-  auto test_pair = [&](std::size_t near_i, std::size_t far_i) {
+  // inner: the pair lies inside the image's border (shadows come from such
+  // pairs only: a border pixel's column is find_truncated_columns()'s).
+  auto test_pair = [&](std::size_t near_i, std::size_t far_i, bool inner) {
     const Eigen::Vector3f& pn = image.points_m[near_i];
     const Eigen::Vector3f& pf = image.points_m[far_i];
     const Eigen::Vector3f near_map = r * pn + t;
     const Eigen::Vector3f far_map = r * pf + t;
+    if (shadows != nullptr && inner) shadow(near_i, near_map, far_map.z());
     if (!(near_map.z() - far_map.z() > max_step)) return;
     Eigen::Vector2f towards = (far_map - near_map).head<2>();
     const float len = towards.norm();
@@ -57,23 +84,39 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   };
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
+      const bool inner = u > 0 && v > 0 && u + 2 < w && v + 2 < h;
       const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
       const float z = image.points_m[i].z();
       // NaN compares false: pairs with an invalid pixel drop out here.
-      auto check = [&](std::size_t other) {
+      auto check = [&](std::size_t step) {
+        const std::size_t other = i + step;
         const float zo = image.points_m[other].z();
         if (zo - z > jump * z * z) {
-          test_pair(i, other);
+          test_pair(i, other, inner);
         } else if (z - zo > jump * zo * zo) {
-          test_pair(other, i);
+          test_pair(other, i, inner);
+        } else if (shadows != nullptr && inner && std::isnan(z) != std::isnan(zo)) {
+          // One side returned nothing, and the pixel beyond it neither: a
+          // shadow, not a lone dropout. (Interior pairs: both exist.)
+          const bool near_is_i = std::isnan(zo);
+          const std::size_t near_i = near_is_i ? i : other;
+          const std::size_t beyond = near_is_i ? other + step : i - step;
+          if (std::isnan(image.points_m[beyond].z())) {
+            shadow(near_i, r * image.points_m[near_i] + t, std::numeric_limits<float>::quiet_NaN());
+          }
         }
       };
-      if (u + 1 < w) check(i + 1);
-      if (v + 1 < h) check(i + static_cast<std::size_t>(w));
+      if (u + 1 < w) check(1);
+      if (v + 1 < h) check(static_cast<std::size_t>(w));
     }
   }
   // The lowest far side of a column is its worst case.
   keep_one_per_column(out, [](const DropEdge& a, const DropEdge& b) { return a.low_z_m < b.low_z_m; });
+  if (shadows != nullptr) {  // a border entry wins: its own top may be unseen
+    keep_one_per_column(*shadows, [](const TruncatedColumn& a, const TruncatedColumn& b) {
+      return !a.seen_whole && b.seen_whole;
+    });
+  }
 }
 
 void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m,

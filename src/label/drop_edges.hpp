@@ -36,14 +36,31 @@ struct DropEdge {
 // the strongest evidence of Eq. 13, call the floor beside a wall traversable.
 struct TruncatedColumn {
   std::int32_t ix = 0, iy = 0;
+  // false: cut by the border (its own top may lie beyond the image); true: the
+  // near column of a shadow edge (find_drop_edges), seen whole, only
+  // its surroundings are not.
+  bool seen_whole = false;
 };
 
 // jump_m_at_1m: depth discontinuity threshold, times z^2 (as NormalsConfig).
+//
+// Shadow edges (when shadows is given), found in the same pass, the other
+// place where "no step found" is no evidence: an interior pixel nearer than
+// shadow_max_range_m whose 4-neighbour returned nothing, or lies beyond a
+// depth jump and lower in the map, is the near side of a shadow; what lies
+// just beyond it is unseen. The ray past the far edge of a counter top or a
+// wall top descends a few degrees and returns nothing within range, and past
+// the near rim of a narrow ditch it meets the far wall less than max_step_m
+// lower, so neither is a drop (docs/accuracy-diagnosis.md). Their columns
+// are appended to *shadows as seen_whole entries, which is then deduplicated
+// (a border entry wins); call find_truncated_columns() first.
 void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
-                     double jump_m_at_1m, std::vector<DropEdge>& out);
+                     double jump_m_at_1m, std::vector<DropEdge>& out, std::vector<TruncatedColumn>* shadows = nullptr,
+                     double shadow_max_range_m = 0.0);
 
 // Columns of the image's border pixels, deduplicated.
 void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m,
                             std::vector<TruncatedColumn>& out);
+
 
 }  // namespace travd

@@ -126,11 +126,12 @@ void Labeller::apply_drop_edges(const SparseGrid& grid, std::span<const DropEdge
   }
 }
 
-// No traversable verdict within step_radius_m of a partly seen column.
+// No traversable verdict within step_radius_m of a partly seen column (or of a
+// shadow edge's near column, which keeps its own height: it was seen whole).
 void Labeller::apply_truncated_columns(const SparseGrid& grid, std::span<const TruncatedColumn> truncated,
                                        FrameLabels& out) const {
   for (const TruncatedColumn& t : truncated) {
-    if (const std::int64_t self = grid.find_column(t.ix, t.iy); self >= 0) {
+    if (const std::int64_t self = grid.find_column(t.ix, t.iy); self >= 0 && !t.seen_whole) {
       out.columns[static_cast<std::size_t>(self)].reasons |= kReasonTruncated;
     }
     for_each_column_at(grid, t.ix, t.iy, step_disc_,

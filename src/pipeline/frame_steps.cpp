@@ -36,11 +36,14 @@ FrameStats LabelStep::run(const NormalImage& normals, const CameraToMap& camera_
   };
   grid_.build(normals.points_m, normals.normals, camera_to_map);
   done(FrameStep::kGrid);
-  if (labeller_.config().detect_drops) {
-    find_drop_edges(normals, camera_to_map, grid_.cell_m(), max_step_m_, drop_jump_m_at_1m_, drops_);
-  }
-  if (labeller_.config().distrust_truncated_columns) {
-    find_truncated_columns(normals, camera_to_map, grid_.cell_m(), truncated_);
+  const LabelConfig& label = labeller_.config();
+  if (label.distrust_truncated_columns) find_truncated_columns(normals, camera_to_map, grid_.cell_m(), truncated_);
+  // Shadow edges come from the drop finder's pass (the labeller ignores the
+  // drops when detect_drops is off).
+  const bool shadows = label.distrust_truncated_columns && label.shadow_edge_max_range_m > 0.0;
+  if (label.detect_drops || shadows) {
+    find_drop_edges(normals, camera_to_map, grid_.cell_m(), max_step_m_, drop_jump_m_at_1m_, drops_,
+                    shadows ? &truncated_ : nullptr, label.shadow_edge_max_range_m);
   }
   done(FrameStep::kRules);
   labeller_.label(grid_, camera_to_map.translation(), out, drops_, truncated_);

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include "label/labeller.hpp"
 #include "support/surfaces.hpp"
 
@@ -300,6 +302,86 @@ TEST_CASE("no traversable verdict next to a column cut by the image border", "[l
   CHECK(at(10, 13).conclusive);         // 12 cm away
   CHECK(at(1, 21).label == Traversability::kNonTraversable);  // a step is evidence anyway
   CHECK(at(1, 21).conclusive);
+}
+
+TEST_CASE("shadow edges: no return or a lower far side beyond a near pixel", "[label][truncated][shadow]") {
+  // A level camera 0.5 m up, as in the drop test. Every pixel sees a counter
+  // top 1 m ahead at 0.15 m (column 25, 0) but interior pixel (2, 1), what lies
+  // beyond (1, 1), and the border pixel (3, 1) after it.
+  travd::NormalImage image;
+  image.resize(4, 4);
+  const auto far_i = std::size_t{4 + 2};
+  for (auto& p : image.points_m) p = Eigen::Vector3f(0.0f, 0.35f, 1.0f);
+  image.points_m[far_i] = image.points_m[far_i + 1] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  travd::CameraToMap camera_to_map = travd::CameraToMap::Identity();
+  Eigen::Matrix3d r;
+  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  camera_to_map.linear() = r;
+  camera_to_map.translation() = Eigen::Vector3d(0, 0, 0.5);
+  std::vector<travd::TruncatedColumn> out;
+  std::vector<travd::DropEdge> drops;
+  const auto find = [&](double max_range_m) {
+    out.clear();
+    travd::find_drop_edges(image, camera_to_map, 0.04, 0.10, 0.03, drops, &out, max_range_m);
+  };
+  // Nothing returned beyond, nor from the pixel after: the near column, seen whole.
+  find(3.0);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].ix == 25);
+  CHECK(out[0].iy == 0);
+  CHECK(out[0].seen_whole);
+  // Beyond the range limit: left alone (the far floor at the end of the range).
+  find(1.0);
+  CHECK(out.empty());
+  // A lone dropout (the pixel after it returned): no shadow.
+  image.points_m[far_i + 1] = Eigen::Vector3f(0.0f, 0.35f, 1.02f);
+  find(3.0);
+  CHECK(out.empty());
+  image.points_m[far_i + 1] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  // The floor 1.5 m ahead, lower: a shadow (and a drop), whatever the height difference.
+  image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.5f, 1.5f);
+  find(3.0);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].ix == 25);
+  CHECK(drops.size() == 1);
+  find(0.0);  // off: the drop alone
+  CHECK(out.empty());
+  CHECK(drops.size() == 1);
+  image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.40f, 1.5f);  // 5 cm lower: a narrow ditch's far wall
+  find(3.0);
+  CHECK(out.size() == 1);
+  // A wall behind, higher than the near pixel: no shadow of a drop.
+  image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.2f, 1.5f);
+  find(3.0);
+  CHECK(out.empty());
+  // No jump (the same surface): nothing.
+  image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.36f, 1.01f);
+  find(3.0);
+  CHECK(out.empty());
+  // A column cut by the border as well stays a border entry.
+  image.points_m[far_i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  out.assign(1, travd::TruncatedColumn{25, 0});
+  travd::find_drop_edges(image, camera_to_map, 0.04, 0.10, 0.03, drops, &out, 3.0);
+  REQUIRE(out.size() == 1);
+  CHECK_FALSE(out[0].seen_whole);
+}
+
+TEST_CASE("a shadow edge's near column keeps its height, its neighbours get no verdict", "[label][truncated][shadow]") {
+  Cloud cloud;
+  travd::test::add_plane(cloud, 0.0, 1.0, 0.0, 1.0, 0.0);
+  SparseGrid grid(travd::GridConfig{0.04});
+  grid.build_map_frame(cloud.points, cloud.normals);
+  FrameLabels labels;
+  auto at = [&](int ix, int iy) { return labels.columns[static_cast<std::size_t>(grid.find_column(ix, iy))]; };
+  for (const bool seen_whole : {false, true}) {
+    INFO("seen_whole " << seen_whole);
+    const travd::TruncatedColumn edge{10, 10, seen_whole};
+    Labeller(LabelConfig{}, 0.04).label(grid, Eigen::Vector3d(0, 0, 1), labels, {}, std::span(&edge, 1));
+    CHECK(((at(10, 10).reasons & travd::kReasonTruncated) != 0) == !seen_whole);
+    CHECK_FALSE(at(10, 10).conclusive);
+    CHECK_FALSE(at(10, 12).conclusive);  // 8 cm away
+    CHECK(at(10, 13).conclusive);        // 12 cm away
+  }
 }
 
 // Boundaries exactly at the limits (issue 9: a '>' turned into '>=' must fail
