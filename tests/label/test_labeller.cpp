@@ -221,6 +221,18 @@ TEST_CASE("a drop edge makes the columns within step_radius_m of its hidden lowe
   CHECK(at(24).label == Traversability::kTraversable);
 }
 
+namespace {
+// A level camera 0.5 m up: optical (x right, y down, z ahead) to map (x ahead, y left, z up).
+travd::CameraToMap level_camera_half_metre_up() {
+  travd::CameraToMap camera_to_map = travd::CameraToMap::Identity();
+  Eigen::Matrix3d r;
+  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  camera_to_map.linear() = r;
+  camera_to_map.translation() = Eigen::Vector3d(0, 0, 0.5);
+  return camera_to_map;
+}
+}  // namespace
+
 TEST_CASE("find_drop_edges finds a depth jump whose far side is lower", "[label][drop]") {
   // A level camera 0.5 m up; pixel 0 sees a platform top 1 m ahead at 0.15 m,
   // pixel 1 the floor 1.5 m ahead: a 15 cm drop seen across its shadow.
@@ -228,11 +240,7 @@ TEST_CASE("find_drop_edges finds a depth jump whose far side is lower", "[label]
   image.resize(2, 1);
   image.points_m[0] = Eigen::Vector3f(0.0f, 0.35f, 1.0f);
   image.points_m[1] = Eigen::Vector3f(0.0f, 0.5f, 1.5f);
-  travd::CameraToMap camera_to_map = travd::CameraToMap::Identity();
-  Eigen::Matrix3d r;
-  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  camera_to_map.linear() = r;
-  camera_to_map.translation() = Eigen::Vector3d(0, 0, 0.5);
+  const travd::CameraToMap camera_to_map = level_camera_half_metre_up();
   std::vector<travd::DropEdge> drops;
   travd::find_drop_edges(image, camera_to_map, 0.04, 0.10, 0.03, drops);
   REQUIRE(drops.size() == 1);
@@ -313,11 +321,7 @@ TEST_CASE("shadow edges: no return or a lower far side beyond a near pixel", "[l
   const auto far_i = std::size_t{4 + 2};
   for (auto& p : image.points_m) p = Eigen::Vector3f(0.0f, 0.35f, 1.0f);
   image.points_m[far_i] = image.points_m[far_i + 1] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-  travd::CameraToMap camera_to_map = travd::CameraToMap::Identity();
-  Eigen::Matrix3d r;
-  r << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  camera_to_map.linear() = r;
-  camera_to_map.translation() = Eigen::Vector3d(0, 0, 0.5);
+  const travd::CameraToMap camera_to_map = level_camera_half_metre_up();
   std::vector<travd::TruncatedColumn> out;
   std::vector<travd::DropEdge> drops;
   const auto find = [&](double max_range_m) {
