@@ -62,5 +62,4 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
 void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m,
                             std::vector<TruncatedColumn>& out);
 
-
 }  // namespace travd
