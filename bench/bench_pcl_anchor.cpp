@@ -171,7 +171,9 @@ int main(int argc, char** argv) {
   const double frame = median(frame_ms), frame_odom = median(frame_odometry_ms);
   std::printf("anchor: %zu real frames of %s from frame %zu, %zu rounds, medians over %zu frame-runs\n", count,
               o.sequence_dir.c_str(), first, o.rounds, normals_ms.size());
-  std::printf("  %-52s %9.3f ms\n", "travd normals (AVX2 path, from the depth image)", normals);
+  const std::string normals_label =
+      std::string("travd normals (") + engine.normals_kernel_name() + " build, from the depth image)";
+  std::printf("  %-52s %9.3f ms\n", normals_label.c_str(), normals);
   std::printf("  %-52s %9.3f ms\n", "travd odometry (frames in recorded order)", odom);
   std::printf("  %-52s %9.3f ms\n", "travd whole frame (normals, grid, rules, labels, fuse)", frame);
   std::printf("  %-52s %9.3f ms\n", "travd whole frame + odometry", frame_odom);
