@@ -64,14 +64,12 @@ void FramePool::release(std::uint16_t index) {
 void FramePool::attach_normals(std::uint16_t index, std::uint16_t buffer) {
   release_normals(index);
   attached_[index] = buffer;
-  slots_[index]->normals = normals_[buffer].get();
 }
 
 void FramePool::release_normals(std::uint16_t index) {
   const std::uint16_t buffer = attached_[index];
   if (buffer == kNoBuffer) return;
   attached_[index] = kNoBuffer;
-  slots_[index]->normals = nullptr;
   normals_owners_.release(buffer);
 }
 

@@ -43,10 +43,7 @@ const char* to_string(Stage stage);
 
 // Why a frame's map is less trustworthy (TRAVD_SHM_DEGRADED_* bits).
 struct FrameSlot {
-  DepthImage depth;
-  // The attached normals buffer (FramePool::attach_normals), from the normals
-  // stage to the label stage; else null.
-  NormalImage* normals = nullptr;
+  DepthImage depth;  // its normal image, from the normals stage to the label stage: FramePool::normals_of()
   FrameLabels labels;
 
   std::uint64_t sequence = 0;           // acquisition count from 0
@@ -105,6 +102,10 @@ class FramePool {
   void attach_normals(std::uint16_t index, std::uint16_t buffer);
   // Frees the slot's normals buffer, if it has one (its owner's thread).
   void release_normals(std::uint16_t index);
+  // The slot's attached normal image, or null (its owner's thread).
+  [[nodiscard]] NormalImage* normals_of(std::uint16_t index) {
+    return attached_[index] == kNoBuffer ? nullptr : normals_[attached_[index]].get();
+  }
 
   [[nodiscard]] FrameSlot& slot(std::uint16_t index) { return *slots_[index]; }
   [[nodiscard]] std::size_t size() const { return slots_.size(); }

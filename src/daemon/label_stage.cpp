@@ -16,7 +16,8 @@ void LabelStage::run(PipelineState& pipeline) {
     query.gravity_cam = slot.gravity_cam;
     query.ground_truth_camera_to_map = slot.ground_truth;
     query.imu_camera_to_world = slot.imu_camera_to_world;
-    query.normals = slot.normals;
+    const NormalImage& normals = *pipeline.pool.normals_of(*index);
+    query.normals = &normals;
     const pose::PoseEstimate pose = pose_source_.lookup(query);
     pipeline.latest_pose_state.store(pose::pose_state_word(source_kind_, pose), std::memory_order_relaxed);
     if (!pose.usable()) {
@@ -32,7 +33,7 @@ void LabelStage::run(PipelineState& pipeline) {
       pipeline.counters.unreliable_pose.add();
       slot.degraded_bits |= TRAVD_SHM_DEGRADED_POSE_UNRELIABLE;
     }
-    step_.run(*slot.normals, slot.camera_to_map, slot.labels);
+    step_.run(normals, slot.camera_to_map, slot.labels);
     pipeline.pool.release_normals(*index);  // the fuse stage needs only the labels
     pipeline.finish(Stage::kLabel, slot, start_ns);
     pipeline.hand_on(*index, Stage::kFuse);

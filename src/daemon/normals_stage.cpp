@@ -49,7 +49,7 @@ void NormalsStage::run(PipelineState& pipeline) {
     }
     pipeline.pool.attach_normals(*index, *buffer);
     buffer.reset();
-    step_.run(slot.depth, *slot.normals);
+    step_.run(slot.depth, *pipeline.pool.normals_of(*index));
     pipeline.finish(Stage::kNormals, slot, start_ns);
     pipeline.hand_on(*index, Stage::kLabel);
   }

@@ -67,7 +67,6 @@ class NormalsStep {
   // Throws std::invalid_argument as NormalEstimator does.
   NormalsStep(const NormalsConfig& config, const Intrinsics& intrinsics, NormalsPath path = NormalsPath::kSimd);
   void run(const DepthImage& depth, NormalImage& out) { estimator_.compute(depth, out); }
-  [[nodiscard]] NormalsPath path() const { return estimator_.path(); }
   [[nodiscard]] const char* kernel_name() const { return estimator_.kernel_name(); }
 
  private:

@@ -35,7 +35,7 @@ TEST_CASE("frame pool: every slot once, then none until one is released", "[daem
     REQUIRE(index);
     claimed.insert(*index);
     CHECK(pool.slot(*index).depth.depth_m.size() == 64u * 48u);
-    CHECK(pool.slot(*index).normals == nullptr);  // slots carry no normal image of their own
+    CHECK(pool.normals_of(*index) == nullptr);  // slots carry no normal image of their own
   }
   CHECK(claimed.size() == 5);
   CHECK(pool.in_flight() == 5);
@@ -55,7 +55,7 @@ TEST_CASE("frame pool: three normals buffers, attached to a slot and freed with 
     REQUIRE(slot);
     REQUIRE(buffer);
     pool.attach_normals(*slot, *buffer);
-    const travd::NormalImage* image = pool.slot(*slot).normals;
+    const travd::NormalImage* image = pool.normals_of(*slot);
     REQUIRE(image != nullptr);
     CHECK(image->points_m.size() == 64u * 48u);
     CHECK(image->normals.size() == 64u * 48u);
@@ -68,7 +68,7 @@ TEST_CASE("frame pool: three normals buffers, attached to a slot and freed with 
 
   // The label stage's early release: the slot keeps going without its buffer.
   pool.release_normals(slots[0]);
-  CHECK(pool.slot(slots[0]).normals == nullptr);
+  CHECK(pool.normals_of(slots[0]) == nullptr);
   CHECK(pool.normals_in_use() == FramePool::kNormalsBuffers - 1);
   pool.release_normals(slots[0]);  // nothing attached: no effect
   CHECK(pool.normals_in_use() == FramePool::kNormalsBuffers - 1);
@@ -102,7 +102,7 @@ TEST_CASE("frame pool: buffers released by another thread come back, none twice"
         continue;
       }
       const auto index = static_cast<std::uint16_t>(slot);
-      if (pool.slot(index).normals == nullptr) twice = true;
+      if (pool.normals_of(index) == nullptr) twice = true;
       if (released % 2 == 0) {
         pool.release_normals(index);
         pool.release(index);
