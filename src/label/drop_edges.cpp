@@ -4,7 +4,6 @@
 #include <array>
 #include <cstdint>
 #include <cmath>
-#include <limits>
 
 #include "grid/sparse_grid.hpp"
 
@@ -47,11 +46,9 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   // and keeps the sort below short (a miss only costs a repeat).
   std::array<std::uint64_t, 1024> added;
   added.fill(~std::uint64_t{0});
-  // The near pixel of a shadow edge (far_z_m NaN: no return).
-  auto shadow = [&](std::size_t near_i, const Eigen::Vector3f& near_map, float far_z_m) {
-    if (!(image.points_m[near_i].z() < shadow_range)) return;
-    if (!(std::isnan(far_z_m) || far_z_m < near_map.z() - kShadowLowerM)) return;
-    const auto ix = cell_index_of_scaled(near_map.x() * inv_cell), iy = cell_index_of_scaled(near_map.y() * inv_cell);
+  // A column beside a shadow: seen whole, its surroundings are not.
+  auto add_shadow_column = [&](const Eigen::Vector3f& p_map) {
+    const auto ix = cell_index_of_scaled(p_map.x() * inv_cell), iy = cell_index_of_scaled(p_map.y() * inv_cell);
     if (!ix || !iy) return;
     const std::uint64_t key = (std::uint64_t{static_cast<std::uint32_t>(*ix)} << 32) | static_cast<std::uint32_t>(*iy);
     std::uint64_t& slot = added[(static_cast<std::uint32_t>(*ix) * 73856093u ^ static_cast<std::uint32_t>(*iy) * 19349663u) & 1023u];
@@ -59,15 +56,24 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
     slot = key;
     shadows->push_back(TruncatedColumn{*ix, *iy, true});
   };
-  // Called only for pairs whose far pixel lies beyond the jump threshold.
+  auto within_range = [&](std::size_t i) { return image.points_m[i].z() < shadow_range; };
+  // Called only for pairs whose far pixel lies beyond the jump threshold: a
+  // call on the rare path, so the per-pixel check below stays inline (left to
+  // itself GCC 12 moved the whole check out of the loop once this grew, +1 ms
+  // a 640x480 frame; `travd bench` on fr1_xyz, 2026-12-18).
   // inner: the pair lies inside the image's border (shadows come from such
   // pairs only: a border pixel's column is find_truncated_columns()'s).
-  auto test_pair = [&](std::size_t near_i, std::size_t far_i, bool inner) {
+  auto test_pair = [&](std::size_t near_i, std::size_t far_i, bool inner) __attribute__((noinline)) {
     const Eigen::Vector3f& pn = image.points_m[near_i];
     const Eigen::Vector3f& pf = image.points_m[far_i];
     const Eigen::Vector3f near_map = r * pn + t;
     const Eigen::Vector3f far_map = r * pf + t;
-    if (shadows != nullptr && inner) shadow(near_i, near_map, far_map.z());
+    // Both sides of a shadow whose far side is lower: the ground between them
+    // is unseen, next to the near pixel and just before the far one.
+    if (shadows != nullptr && inner && far_map.z() < near_map.z() - kShadowLowerM) {
+      if (within_range(near_i)) add_shadow_column(near_map);
+      if (within_range(far_i)) add_shadow_column(far_map);
+    }
     if (!(near_map.z() - far_map.z() > max_step)) return;
     Eigen::Vector2f towards = (far_map - near_map).head<2>();
     const float len = towards.norm();
@@ -88,7 +94,7 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
       const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
       const float z = image.points_m[i].z();
       // NaN compares false: pairs with an invalid pixel drop out here.
-      auto check = [&](std::size_t step) {
+      auto check = [&](std::size_t step) __attribute__((always_inline)) {
         const std::size_t other = i + step;
         const float zo = image.points_m[other].z();
         if (zo - z > jump * z * z) {
@@ -101,8 +107,8 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
           const bool near_is_i = std::isnan(zo);
           const std::size_t near_i = near_is_i ? i : other;
           const std::size_t beyond = near_is_i ? other + step : i - step;
-          if (std::isnan(image.points_m[beyond].z())) {
-            shadow(near_i, r * image.points_m[near_i] + t, std::numeric_limits<float>::quiet_NaN());
+          if (std::isnan(image.points_m[beyond].z()) && within_range(near_i)) {
+            add_shadow_column(r * image.points_m[near_i] + t);
           }
         }
       };

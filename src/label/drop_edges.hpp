@@ -36,8 +36,8 @@ struct DropEdge {
 // the strongest evidence of Eq. 13, call the floor beside a wall traversable.
 struct TruncatedColumn {
   std::int32_t ix = 0, iy = 0;
-  // false: cut by the border (its own top may lie beyond the image); true: the
-  // near column of a shadow edge (find_drop_edges), seen whole, only
+  // false: cut by the border (its own top may lie beyond the image); true: a
+  // column on either side of a shadow (find_drop_edges), seen whole, only
   // its surroundings are not.
   bool seen_whole = false;
 };
@@ -51,9 +51,12 @@ struct TruncatedColumn {
 // just beyond it is unseen. The ray past the far edge of a counter top or a
 // wall top descends a few degrees and returns nothing within range, and past
 // the near rim of a narrow ditch it meets the far wall less than max_step_m
-// lower, so neither is a drop (docs/accuracy-diagnosis.md). Their columns
-// are appended to *shadows as seen_whole entries, which is then deduplicated
-// (a border entry wins); call find_truncated_columns() first.
+// lower, so neither is a drop (docs/accuracy-diagnosis.md). The far pixel of
+// such a jump (nearer than shadow_max_range_m too) is the shadow's far side:
+// the ground just before it is unseen as well -- the far rim of a ditch
+// whose bottom no ray reached, the lower landing at the foot of a riser.
+// Their columns are appended to *shadows as seen_whole entries, which is then
+// deduplicated (a border entry wins); call find_truncated_columns() first.
 void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
                      double jump_m_at_1m, std::vector<DropEdge>& out, std::vector<TruncatedColumn>* shadows = nullptr,
                      double shadow_max_range_m = 0.0);

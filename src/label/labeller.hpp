@@ -52,7 +52,7 @@ struct LabelConfig {
   // safety. A step found is evidence whatever the neighbourhood. false: the
   // paper's behaviour.
   bool distrust_truncated_columns = true;
-  // The same for the near side of a shadow edge nearer than this (see
+  // The same for both sides of a shadow edge nearer than this (see
   // find_drop_edges); 0: off. Only with distrust_truncated_columns.
   double shadow_edge_max_range_m = 3.0;
 };

@@ -342,18 +342,28 @@ TEST_CASE("shadow edges: no return or a lower far side beyond a near pixel", "[l
   find(3.0);
   CHECK(out.empty());
   image.points_m[far_i + 1] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-  // The floor 1.5 m ahead, lower: a shadow (and a drop), whatever the height difference.
+  // The floor 1.5 m ahead, lower: a shadow (and a drop), whatever the height
+  // difference; both its sides, the near column and the far one (x = 1.5 m).
   image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.5f, 1.5f);
   find(3.0);
+  REQUIRE(out.size() == 2);
+  CHECK(out[0].ix == 25);
+  CHECK(out[1].ix == 37);
+  CHECK(out[1].iy == 0);
+  CHECK(out[1].seen_whole);
+  CHECK(drops.size() == 1);
+  find(1.2);  // the far side beyond the range limit: the near side alone
   REQUIRE(out.size() == 1);
   CHECK(out[0].ix == 25);
-  CHECK(drops.size() == 1);
   find(0.0);  // off: the drop alone
   CHECK(out.empty());
   CHECK(drops.size() == 1);
   image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.40f, 1.5f);  // 5 cm lower: a narrow ditch's far wall
   find(3.0);
-  CHECK(out.size() == 1);
+  CHECK(out.size() == 2);
+  image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.36f, 1.5f);  // 1 cm lower: the same surface at a slant
+  find(3.0);
+  CHECK(out.empty());
   // A wall behind, higher than the near pixel: no shadow of a drop.
   image.points_m[far_i] = Eigen::Vector3f(0.0f, 0.2f, 1.5f);
   find(3.0);
