@@ -58,6 +58,15 @@ inline void run_sim(const ScratchDir& scratch, const std::string& out_dir, const
   REQUIRE(exit_code(*status) == 0);
 }
 
+// A lab sequence at 320x240, 30 Hz: cheap to render and to process on a
+// loaded 2-core machine, and its first metres hold floor and steps.
+inline constexpr double kLabSequenceRateHz = 30.0;
+inline void make_lab_sequence(const ScratchDir& scratch, const std::string& dir, int frames) {
+  run_sim(scratch, dir,
+          {"--scene", "lab", "--width", "320", "--height", "240", "--frames", std::to_string(frames), "--rate-hz",
+           std::to_string(kLabSequenceRateHz)});
+}
+
 struct DaemonTestConfig {
   std::string source = "replay";  // daemon.source
   std::string gravity = "replay";
@@ -109,6 +118,33 @@ struct DaemonTestConfig {
     return t;
   }
 };
+
+// What most whole-daemon tests start from: a scratch directory holding a lab
+// sequence (make_lab_sequence), a shm segment of a unique name (unlinked
+// before and after), systemd's notify socket, and a config naming the
+// sequence, the segment and a status socket in the scratch directory. A test
+// sets the keys it varies, then writes the config. Members in construction
+// order, so `auto& [scratch, sequence, shm, notify, config] = setup;` names them.
+struct LabDaemonSetup {
+  explicit LabDaemonSetup(int frames) {
+    make_lab_sequence(scratch, sequence, frames);
+    config.sequence_dir = sequence;
+    config.shm_name = shm.name();
+    config.status_socket = scratch.file("status.sock");
+  }
+  ScratchDir scratch;
+  std::string sequence = scratch.file("seq");
+  ShmNameGuard shm{unique_shm_name()};
+  NotifySink notify{shm.name()};
+  DaemonTestConfig config;
+};
+
+// Writes config as scratch_dir/travd.toml; returns its path.
+inline std::string write_daemon_config(const ScratchDir& scratch, const DaemonTestConfig& config) {
+  const std::string path = scratch.file("travd.toml");
+  write_text_file(path, config.to_toml());
+  return path;
+}
 
 // `travd run --config config_path` with NOTIFY_SOCKET (and WATCHDOG_USEC when
 // watchdog_usec > 0) set as systemd would, plus extra environment entries.
@@ -171,8 +207,7 @@ inline FinishedRun run_until_input_ends(const ScratchDir& scratch, const DaemonT
                                         const std::string& test, std::chrono::milliseconds timeout,
                                         const std::vector<std::string>& environment = {}) {
   FinishedRun run;
-  run.config_path = scratch.file("travd.toml");
-  write_text_file(run.config_path, config.to_toml());
+  run.config_path = write_daemon_config(scratch, config);
   ChildProcess daemon(daemon_argv(run.config_path), daemon_environment(nullptr, 0, environment),
                       scratch.file("travd.out"), scratch.file("travd.err"));
   PrintFilesAtExit logs({scratch.file("travd.err")});

@@ -44,7 +44,7 @@ TEST_CASE("travd-shm-read: a stopped or killed writer's map is stale, a restarte
   const std::string test = "liveness";
   ScratchDir scratch;
   const std::string sequence = scratch.file("seq");
-  run_sim(scratch, sequence, {"--scene", "lab", "--width", "320", "--height", "240", "--frames", "20"});
+  make_lab_sequence(scratch, sequence, 20);
   ShmNameGuard shm(unique_shm_name());
   DaemonTestConfig config;
   config.sequence_dir = sequence;

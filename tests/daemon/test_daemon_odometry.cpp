@@ -83,7 +83,7 @@ TEST_CASE("travd run: odometry at 1e300 m is refused, counted in status, and the
   const std::string test = "odometry_gate";
   ScratchDir scratch;
   const std::string sequence = scratch.file("seq");
-  run_sim(scratch, sequence, {"--scene", "lab", "--width", "320", "--height", "240", "--frames", "20"});
+  make_lab_sequence(scratch, sequence, 20);
   ShmNameGuard shm(unique_shm_name());
   DaemonTestConfig config;
   config.sequence_dir = sequence;

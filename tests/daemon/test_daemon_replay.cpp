@@ -25,15 +25,6 @@ namespace {
 
 constexpr int kWindowCells = 120;
 constexpr long kWatchdogUsec = 1'000'000;  // pings expected every 0.5..1 s
-constexpr double kSequenceRateHz = 30.0;
-
-// A lab sequence at 320x240, 30 Hz: cheap to render and to process on a
-// loaded 2-core machine, and its first metres hold floor and steps.
-void make_lab_sequence(const ScratchDir& scratch, const std::string& dir, int frames) {
-  run_sim(scratch, dir,
-          {"--scene", "lab", "--width", "320", "--height", "240", "--frames", std::to_string(frames), "--rate-hz",
-           std::to_string(kSequenceRateHz)});
-}
 
 // Reads the raw copy the probe dumped for one map_sequence.
 std::vector<std::uint64_t> read_dump(const std::string& path) {
@@ -68,24 +59,14 @@ void check_timing_summary(const nlohmann::json& summary, const std::string& what
 TEST_CASE("travd run on a replay: ready after the first map, shm and UDP agree, status answers, SIGTERM is clean",
           "[daemon]") {
   const std::string test = "replay";
-  ScratchDir scratch;
-  const std::string sequence = scratch.file("seq");
-  make_lab_sequence(scratch, sequence, 60);
-
-  ShmNameGuard shm(unique_shm_name());
-  NotifySink notify(shm.name());
+  LabDaemonSetup setup(60);
+  auto& [scratch, sequence, shm, notify, config] = setup;
   UdpMapSink udp;
-
-  DaemonTestConfig config;
-  config.sequence_dir = sequence;
   config.loop = true;  // frames keep flowing for as long as the checks take
-  config.shm_name = shm.name();
   config.window_cells = kWindowCells;
   config.udp_enabled = true;
   config.udp_port = udp.port();
-  config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
+  const std::string config_path = write_daemon_config(scratch, config);
 
   const std::string probe_dir = scratch.file("probe");
   std::filesystem::create_directory(probe_dir);
@@ -186,8 +167,8 @@ TEST_CASE("travd run on a replay: ready after the first map, shm and UDP agree, 
   // above it, a stalled pipeline far below).
   const double rate_hz = frames.at("rate_hz").get<double>();
   report_figure(test, "status frames " + frames.dump());
-  CHECK(rate_hz > 0.6 * kSequenceRateHz);
-  CHECK(rate_hz < 1.4 * kSequenceRateHz);
+  CHECK(rate_hz > 0.6 * kLabSequenceRateHz);
+  CHECK(rate_hz < 1.4 * kLabSequenceRateHz);
   for (const char* stage : {"acquire", "normals", "label", "fuse"}) {
     const auto& summary = member(member(*status, "stages"), stage);
     check_timing_summary(summary, std::string("stages.") + stage);
@@ -391,20 +372,11 @@ TEST_CASE("travd run on a replay: ready after the first map, shm and UDP agree, 
 TEST_CASE("travd run at the end of a replay without loop: the last map stays, flagged input_stale", "[daemon]") {
   const std::string test = "replay-end";
   constexpr int kFrames = 45;  // 1.5 s of frames
-  ScratchDir scratch;
-  const std::string sequence = scratch.file("seq");
-  make_lab_sequence(scratch, sequence, kFrames);
-
-  ShmNameGuard shm(unique_shm_name());
-  NotifySink notify(shm.name());
-  DaemonTestConfig config;
-  config.sequence_dir = sequence;
+  LabDaemonSetup setup(kFrames);
+  auto& [scratch, sequence, shm, notify, config] = setup;
   config.loop = false;
-  config.shm_name = shm.name();
   config.window_cells = kWindowCells;
-  config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
+  const std::string config_path = write_daemon_config(scratch, config);
 
   ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec),
                       scratch.file("travd.out"), scratch.file("travd.err"));
@@ -569,17 +541,9 @@ TEST_CASE("travd run start-up errors: exit 2 naming the file and line or the pat
 // honoured as cleanly as one in steady state.
 TEST_CASE("travd run stops cleanly on SIGTERM during start-up", "[daemon]") {
   const std::string test = "early-sigterm";
-  ScratchDir scratch;
-  const std::string sequence = scratch.file("seq");
-  make_lab_sequence(scratch, sequence, 10);
-  ShmNameGuard shm(unique_shm_name());
-  NotifySink notify(shm.name());
-  DaemonTestConfig config;
-  config.sequence_dir = sequence;
-  config.shm_name = shm.name();
-  config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
+  LabDaemonSetup setup(10);
+  auto& [scratch, sequence, shm, notify, config] = setup;
+  const std::string config_path = write_daemon_config(scratch, config);
 
   ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec),
                       scratch.file("travd.out"), scratch.file("travd.err"));

@@ -27,10 +27,6 @@ namespace {
 
 constexpr long kWatchdogUsec = 1'000'000;
 
-void make_lab_sequence(const ScratchDir& scratch, const std::string& dir, int frames) {
-  run_sim(scratch, dir, {"--scene", "lab", "--width", "320", "--height", "240", "--frames", std::to_string(frames)});
-}
-
 // The signals pending for the whole process (ShdPnd in /proc/PID/status:
 // where kill() puts a signal that every thread blocks).
 std::uint64_t shared_pending(pid_t pid) {
@@ -61,18 +57,10 @@ bool shm_exists(const std::string& name) {
 
 TEST_CASE("travd run: SIGUSR1 prints the status line, SIGUSR2 is ignored, SIGHUP stops cleanly", "[daemon]") {
   const std::string test = "signals";
-  ScratchDir scratch;
-  const std::string sequence = scratch.file("seq");
-  make_lab_sequence(scratch, sequence, 20);
-  ShmNameGuard shm(unique_shm_name());
-  NotifySink notify(shm.name());
-  DaemonTestConfig config;
-  config.sequence_dir = sequence;
+  LabDaemonSetup setup(20);
+  auto& [scratch, sequence, shm, notify, config] = setup;
   config.loop = true;
-  config.shm_name = shm.name();
-  config.status_socket = scratch.file("status.sock");
-  const std::string config_path = scratch.file("travd.toml");
-  write_text_file(config_path, config.to_toml());
+  const std::string config_path = write_daemon_config(scratch, config);
   const std::string err_path = scratch.file("travd.err");
   ChildProcess daemon(daemon_argv(config_path), daemon_environment(&notify, kWatchdogUsec), scratch.file("travd.out"),
                       err_path);
@@ -117,15 +105,8 @@ TEST_CASE("travd run: a SIGTERM while the config is still being read stops it cl
   // inside main(), reading its config, before anything else has happened.
   // Without the signals blocked first thing in main() the SIGTERM kills it
   // there (exit by signal 15, what issue 11 saw in the first 5 ms).
-  ScratchDir scratch;
-  const std::string sequence = scratch.file("seq");
-  make_lab_sequence(scratch, sequence, 3);
-  ShmNameGuard shm(unique_shm_name());
-  NotifySink notify(shm.name());
-  DaemonTestConfig config;
-  config.sequence_dir = sequence;
-  config.shm_name = shm.name();
-  config.status_socket = scratch.file("status.sock");
+  LabDaemonSetup setup(3);
+  auto& [scratch, sequence, shm, notify, config] = setup;
   const std::string fifo = scratch.file("travd.toml");
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   const std::string err_path = scratch.file("travd.err");
