@@ -134,6 +134,8 @@ const std::array kFields = {
           "nearer depths are invalid; < max_depth_m"},
     Field{TRAVD_CONFIG_KEY(normals, max_depth_m), open_closed(0.05, kMaxSupportedDepthM), "m",
           "farther depths are invalid"},
+    Field{TRAVD_CONFIG_KEY(normals, evaluate_every_nth_row), closed(1, 2), "rows",
+          "1: every pixel's window; 2: even rows only, odd rows copy the normal above"},
     // [grid]
     Field{TRAVD_CONFIG_KEY(grid, cell_m), closed(0.005, 0.5), "m", "edge of the cubic grid cells and map cells"},
     // [label]

@@ -96,6 +96,9 @@ void check_config(const NormalsConfig& c, const Intrinsics& k) {
     reject("need 0 < min_depth_m < max_depth_m <= " + num(kMaxSupportedDepthM) + ", got " + num(c.min_depth_m) +
            " and " + num(c.max_depth_m));
   }
+  if (c.evaluate_every_nth_row < 1 || c.evaluate_every_nth_row > 2) {
+    reject("evaluate_every_nth_row must be 1 or 2, got " + std::to_string(c.evaluate_every_nth_row));
+  }
   if (k.width_px < 1 || k.height_px < 1 ||
       static_cast<long long>(k.width_px) * k.height_px > kMaxSupportedImagePixels) {
     reject("image " + std::to_string(k.width_px) + "x" + std::to_string(k.height_px) + " is empty or exceeds " +
@@ -203,10 +206,22 @@ class ScalarKernel {
     }
   }
 
+  // A pixel of a row whose windows are not evaluated (KernelView::
+  // evaluate_every_nth_row): the valid normal above, turned towards the camera
+  // as seen from this pixel's point p, else NaN (normal is NaN on entry).
+  static void copy_neighbour_normal(const float* above, const Eigen::Vector3d& p, float* normal) {
+    if (std::isnan(above[0])) return;
+    const double dot = static_cast<double>(above[0]) * p.x() + static_cast<double>(above[1]) * p.y() +
+                       static_cast<double>(above[2]) * p.z();
+    const float sign = dot > 0.0 ? -1.0f : 1.0f;
+    for (int i = 0; i < 3; ++i) normal[i] = sign * above[i];
+  }
+
   void output_row(int v) {
     constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
     const int w = k_.width_px;
     const int h = k_.height_px;
+    const bool copied_row = v % k_.evaluate_every_nth_row != 0;
     for (int u = 0; u < w; ++u) {
       const std::ptrdiff_t px = static_cast<std::ptrdiff_t>(v) * w + u;
       float* point = f_.points_m + 3 * px;
@@ -222,6 +237,10 @@ class ScalarKernel {
       point[0] = static_cast<float>(p.x());
       point[1] = static_cast<float>(p.y());
       point[2] = z;
+      if (copied_row) {
+        copy_neighbour_normal(normal - static_cast<std::ptrdiff_t>(3) * w, p, normal);
+        continue;
+      }
 
       double q = k_.half_window_numerator / zd;
       if (q < k_.min_half_window_px) q = k_.min_half_window_px;
@@ -331,6 +350,7 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   k.min_depth_f = float_at_least(config.min_depth_m);
   k.max_depth_f = float_at_most(config.max_depth_m);
   k.jump_per_m2 = static_cast<float>(config.discontinuity_jump_m_at_1m);
+  k.evaluate_every_nth_row = config.evaluate_every_nth_row;
   k.col_x = m.col_x.data();
   k.col_xq = m.col_xq.data();
   k.col_xf = m.col_xf.data();

@@ -60,6 +60,14 @@ struct NormalsConfig {
   // Depths outside [min_depth_m, max_depth_m] are treated as invalid.
   double min_depth_m = 0.4;
   double max_depth_m = 5.0;
+  // 1: every pixel's window is evaluated. 2: only even rows' windows (the
+  // covariance and eigen step: ~3/4 of the stage's time); a pixel of an odd
+  // row takes the normal of the pixel above when it holds depth itself and
+  // that normal is valid, else none, turned so that n . p < 0 for its own
+  // point. Even rows are bit for bit the full evaluation, and the odometry
+  // reads only even rows and columns (its strides are even), so it is not
+  // changed; the grid's cells average the copies.
+  int evaluate_every_nth_row = 1;
 };
 
 // Hard limits that keep the fixed-point integral images exact (all sums < 2^53).
@@ -96,6 +104,7 @@ class NormalEstimator {
   // supported limits above (the config loader checks these first): needs
   // window_m > 0, 1 <= min_half_window_px <= max_half_window_px <= 16,
   // 0 < min_valid_fraction <= 1, discontinuity_jump_m_at_1m > 0,
+  // evaluate_every_nth_row 1 or 2,
   // 0 < min_depth_m < max_depth_m <= 10, 1..640*480 pixels, fx, fy > 0.
   NormalEstimator(const NormalsConfig& config, const Intrinsics& intrinsics,
                   NormalsPath path = NormalsPath::kSimd);

@@ -64,7 +64,11 @@ class Avx2Kernel {
         load_row(padded(k_.padded_rows, down), built + 2);
         ++built;
       }
-      output_row(v);
+      if (v % k_.evaluate_every_nth_row == 0) {
+        output_row(v);
+      } else {
+        copy_row(v);
+      }
     }
   }
 
@@ -207,13 +211,18 @@ class Avx2Kernel {
     __m128 py;
   };
 
+  // x and y of 4 points from their depths (as double), as the scalar kernel forms them.
+  TRAVD_INLINE void point_xy4(int v, int u4, __m256d zd, __m128& px, __m128& py) const {
+    px = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_loadu_pd(k_.col_x + u4), zd));
+    py = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_set1_pd(k_.row_y[v]), zd));
+  }
+
   TRAVD_INLINE Quad covariance4(const RowWindows& wins, int v, int u4, __m128 z4) const {
     const __m256d one = _mm256_set1_pd(1.0);
     const __m256d zero = _mm256_setzero_pd();
     const __m256d zd = _mm256_cvtps_pd(z4);
     Quad quad;
-    quad.px = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_loadu_pd(k_.col_x + u4), zd));
-    quad.py = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_set1_pd(k_.row_y[v]), zd));
+    point_xy4(v, u4, zd, quad.px, quad.py);
 
     // Half windows; a pixel without depth gets some in-range value and is
     // masked out at the end (max_pd returns its second operand for NaN).
@@ -325,16 +334,45 @@ class Avx2Kernel {
       __m256 ny;
       __m256 nz;
       smallest_eigenvector(cov, nx, ny, nz);
+      store_oriented(out, u, z8, row_yf, ok8, nx, ny, nz);
+    }
+  }
 
-      // Towards the camera: n . p < 0.
-      const __m256 ox = _mm256_mul_ps(_mm256_loadu_ps(k_.col_xf + u), z8);
-      const __m256 oy = _mm256_mul_ps(row_yf, z8);
-      const __m256 dot = _mm256_fmadd_ps(nx, ox, _mm256_fmadd_ps(ny, oy, _mm256_mul_ps(nz, z8)));
-      const __m256 flip = _mm256_and_ps(_mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
-      nx = _mm256_blendv_ps(nan, _mm256_xor_ps(nx, flip), ok8);
-      ny = _mm256_blendv_ps(nan, _mm256_xor_ps(ny, flip), ok8);
-      nz = _mm256_blendv_ps(nan, _mm256_xor_ps(nz, flip), ok8);
-      store_xyz8(f_.normals + out, nx, ny, nz);
+  // Eight normals turned towards the camera (n . p < 0, p from the depths z8
+  // at columns u..u+7), NaN where ok8 is clear, stored at out.
+  TRAVD_INLINE void store_oriented(Index out, int u, __m256 z8, __m256 row_yf, __m256 ok8, __m256 nx, __m256 ny,
+                                   __m256 nz) const {
+    const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
+    const __m256 ox = _mm256_mul_ps(_mm256_loadu_ps(k_.col_xf + u), z8);
+    const __m256 oy = _mm256_mul_ps(row_yf, z8);
+    const __m256 dot = _mm256_fmadd_ps(nx, ox, _mm256_fmadd_ps(ny, oy, _mm256_mul_ps(nz, z8)));
+    const __m256 flip = _mm256_and_ps(_mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
+    store_xyz8(f_.normals + out, _mm256_blendv_ps(nan, _mm256_xor_ps(nx, flip), ok8),
+               _mm256_blendv_ps(nan, _mm256_xor_ps(ny, flip), ok8), _mm256_blendv_ps(nan, _mm256_xor_ps(nz, flip), ok8));
+  }
+
+  // A row whose windows are not evaluated (KernelView::evaluate_every_nth_row):
+  // points as in output_row, normals those of the row above where both pixels
+  // hold depth and that normal is valid.
+  void copy_row(int v) const {
+    const int w = k_.width_px;
+    const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
+    const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
+    const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
+    for (int g = 0; g < w; g += 8) {
+      const int u = g + 8 <= w ? g : w - 8;
+      const __m256 z8 = _mm256_loadu_ps(depth_row + u);
+      const __m256 valid8 = has_depth(z8);
+      const Index out = 3 * (static_cast<Index>(v) * w + u);
+      __m128 px_lo, py_lo, px_hi, py_hi;
+      point_xy4(v, u, _mm256_cvtps_pd(_mm256_castps256_ps128(z8)), px_lo, py_lo);
+      point_xy4(v, u + 4, _mm256_cvtps_pd(_mm256_extractf128_ps(z8, 1)), px_hi, py_hi);
+      store_xyz8(f_.points_m + out, _mm256_blendv_ps(nan, _mm256_set_m128(px_hi, px_lo), valid8),
+                 _mm256_blendv_ps(nan, _mm256_set_m128(py_hi, py_lo), valid8), _mm256_blendv_ps(nan, z8, valid8));
+      __m256 nx, ny, nz;
+      load_xyz8(f_.normals + out - 3 * static_cast<Index>(w), nx, ny, nz);
+      const __m256 ok8 = _mm256_and_ps(valid8, _mm256_cmp_ps(nx, nx, _CMP_ORD_Q));
+      store_oriented(out, u, z8, row_yf, ok8, nx, ny, nz);
     }
   }
 

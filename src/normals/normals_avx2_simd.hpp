@@ -65,6 +65,19 @@ TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
   _mm256_storeu_ps(dst + 16, o2);
 }
 
+// 24 packed floats to eight (x, y, z) triples: the inverse of store_xyz8.
+TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
+  const __m256 o0 = _mm256_loadu_ps(src);
+  const __m256 o1 = _mm256_loadu_ps(src + 8);
+  const __m256 o2 = _mm256_loadu_ps(src + 16);
+  x = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(o0, o1, 0x92), o2, 0x24),
+                               _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+  y = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(o0, o1, 0x24), o2, 0x49),
+                               _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+  z = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(o0, o1, 0x49), o2, 0x92),
+                               _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+}
+
 // Sums of one integral entry over the window whose corner entries are at
 // t0 / t1 (top row, left / right column) and b0 / b1 (bottom row):
 // (B[c1] - B[c0]) - (T[c1] - T[c0]), each difference a partial sum below

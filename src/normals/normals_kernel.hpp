@@ -63,6 +63,11 @@ struct KernelView {
   // m = min(a, b), all in float. A pixel is an edge pixel iff it jumps to any
   // of its 4 neighbours (so both sides of a jump are flagged, symmetrically).
   float jump_per_m2 = 0.0f;
+  // 1: every pixel's window is evaluated. 2: only even rows' windows are; a
+  // pixel (u, v) of an odd row takes the normal of (u, v - 1) when it holds
+  // depth itself and that normal is valid (else NaN), turned so n . p <= 0
+  // for its own point p (the same sign test as an evaluated normal's).
+  int evaluate_every_nth_row = 1;
 
   // Per column / row ray factors, padded with zeros to width_px + 8 entries:
   // x = col_x[u] * z (double), x_q = round_half_even(col_xq[u] * z) with

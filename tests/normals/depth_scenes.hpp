@@ -125,4 +125,28 @@ struct FloorBoxScene {
   }
 };
 
+// Piecewise-smooth random depth: tilted patches 0.3-6 m (beyond both depth
+// bounds) with noise, 5 % holes and the odd NaN or infinity.
+inline DepthImage random_depth(const Intrinsics& k, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  DepthImage d;
+  d.resize(k.width_px, k.height_px);
+  const int patch = 8 + static_cast<int>(seed % 40);
+  for (int v = 0; v < k.height_px; ++v) {
+    for (int u = 0; u < k.width_px; ++u) {
+      std::mt19937 cell(seed * 7919u + static_cast<unsigned>((v / patch) * 1000 + u / patch));
+      std::uniform_real_distribution<double> c(0.0, 1.0);
+      const double z0 = 0.3 + 5.7 * c(cell);
+      const double z = z0 * (1.0 + 0.004 * (u % patch) * (c(cell) - 0.5) + 0.004 * (v % patch) * (c(cell) - 0.5));
+      double value = z + 0.0015 * z * z * (unit(rng) - 0.5);
+      const double r = unit(rng);
+      if (r < 0.05) value = 0.0;
+      if (r > 0.999) value = r > 0.9995 ? std::nan("") : INFINITY;
+      d.depth_m[static_cast<std::size_t>(v * k.width_px + u)] = static_cast<float>(value);
+    }
+  }
+  return d;
+}
+
 }  // namespace travd::test
