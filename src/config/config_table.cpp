@@ -136,6 +136,8 @@ const std::array kFields = {
           "farther depths are invalid"},
     Field{TRAVD_CONFIG_KEY(normals, evaluate_every_nth_row), closed(1, 2), "rows",
           "1: every pixel's window; 2: even rows only, odd rows copy the normal above"},
+    Field{TRAVD_CONFIG_KEY(normals, evaluate_every_nth_column), closed(1, 2), "columns",
+          "1: every column's window; 2: even columns only, odd ones copy the normal left"},
     // [grid]
     Field{TRAVD_CONFIG_KEY(grid, cell_m), closed(0.005, 0.5), "m", "edge of the cubic grid cells and map cells"},
     // [label]

@@ -99,6 +99,9 @@ void check_config(const NormalsConfig& c, const Intrinsics& k) {
   if (c.evaluate_every_nth_row < 1 || c.evaluate_every_nth_row > 2) {
     reject("evaluate_every_nth_row must be 1 or 2, got " + std::to_string(c.evaluate_every_nth_row));
   }
+  if (c.evaluate_every_nth_column < 1 || c.evaluate_every_nth_column > 2) {
+    reject("evaluate_every_nth_column must be 1 or 2, got " + std::to_string(c.evaluate_every_nth_column));
+  }
   if (k.width_px < 1 || k.height_px < 1 ||
       static_cast<long long>(k.width_px) * k.height_px > kMaxSupportedImagePixels) {
     reject("image " + std::to_string(k.width_px) + "x" + std::to_string(k.height_px) + " is empty or exceeds " +
@@ -206,9 +209,10 @@ class ScalarKernel {
     }
   }
 
-  // A pixel of a row whose windows are not evaluated (KernelView::
-  // evaluate_every_nth_row): the valid normal above, turned towards the camera
-  // as seen from this pixel's point p, else NaN (normal is NaN on entry).
+  // A pixel whose window is not evaluated (KernelView::evaluate_every_nth_row
+  // and _column): the valid normal of its neighbour (above, or left), turned
+  // towards the camera as seen from this pixel's point p, else NaN (normal is
+  // NaN on entry).
   static void copy_neighbour_normal(const float* above, const Eigen::Vector3d& p, float* normal) {
     if (std::isnan(above[0])) return;
     const double dot = static_cast<double>(above[0]) * p.x() + static_cast<double>(above[1]) * p.y() +
@@ -222,6 +226,7 @@ class ScalarKernel {
     const int w = k_.width_px;
     const int h = k_.height_px;
     const bool copied_row = v % k_.evaluate_every_nth_row != 0;
+    const int column_step = copied_row ? 1 : k_.evaluate_every_nth_column;
     for (int u = 0; u < w; ++u) {
       const std::ptrdiff_t px = static_cast<std::ptrdiff_t>(v) * w + u;
       float* point = f_.points_m + 3 * px;
@@ -237,8 +242,8 @@ class ScalarKernel {
       point[0] = static_cast<float>(p.x());
       point[1] = static_cast<float>(p.y());
       point[2] = z;
-      if (copied_row) {
-        copy_neighbour_normal(normal - static_cast<std::ptrdiff_t>(3) * w, p, normal);
+      if (copied_row || u % column_step != 0) {
+        copy_neighbour_normal(copied_row ? normal - static_cast<std::ptrdiff_t>(3) * w : normal - 3, p, normal);
         continue;
       }
 
@@ -351,6 +356,7 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   k.max_depth_f = float_at_most(config.max_depth_m);
   k.jump_per_m2 = static_cast<float>(config.discontinuity_jump_m_at_1m);
   k.evaluate_every_nth_row = config.evaluate_every_nth_row;
+  k.evaluate_every_nth_column = config.evaluate_every_nth_column;
   k.col_x = m.col_x.data();
   k.col_xq = m.col_xq.data();
   k.col_xf = m.col_xf.data();

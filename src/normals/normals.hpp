@@ -68,6 +68,10 @@ struct NormalsConfig {
   // reads only even rows and columns (its strides are even), so it is not
   // changed; the grid's cells average the copies.
   int evaluate_every_nth_row = 1;
+  // Likewise for the columns of the evaluated rows (2 with 2: a 2x2 lattice,
+  // 1/4 of the windows): an odd column's pixel takes the normal of the pixel
+  // left of it by the same rule; a skipped row's pixel always the one above.
+  int evaluate_every_nth_column = 1;
 };
 
 // Hard limits that keep the fixed-point integral images exact (all sums < 2^53).
@@ -104,7 +108,7 @@ class NormalEstimator {
   // supported limits above (the config loader checks these first): needs
   // window_m > 0, 1 <= min_half_window_px <= max_half_window_px <= 16,
   // 0 < min_valid_fraction <= 1, discontinuity_jump_m_at_1m > 0,
-  // evaluate_every_nth_row 1 or 2,
+  // evaluate_every_nth_row and _column 1 or 2,
   // 0 < min_depth_m < max_depth_m <= 10, 1..640*480 pixels, fx, fy > 0.
   NormalEstimator(const NormalsConfig& config, const Intrinsics& intrinsics,
                   NormalsPath path = NormalsPath::kSimd);

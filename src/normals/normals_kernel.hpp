@@ -68,6 +68,11 @@ struct KernelView {
   // depth itself and that normal is valid (else NaN), turned so n . p <= 0
   // for its own point p (the same sign test as an evaluated normal's).
   int evaluate_every_nth_row = 1;
+  // Likewise for columns, within the evaluated rows: 2 evaluates only even
+  // columns' windows; a pixel of an odd column takes the valid normal of the
+  // pixel left of it (both holding depth), turned for its own point. A pixel
+  // of a skipped row takes the one above whatever its column.
+  int evaluate_every_nth_column = 1;
 
   // Per column / row ray factors, padded with zeros to width_px + 8 entries:
   // x = col_x[u] * z (double), x_q = round_half_even(col_xq[u] * z) with
