@@ -192,10 +192,10 @@ TEST_CASE("to_toml writes every key and reads back to the same values", "[config
   CHECK(back.fuse.unknown_band == 0.05);
   CHECK(back.replay.max_gravity_disagreement_deg == 1.0 / 3.0);
   CHECK(travd::to_toml(back) == text);
-  // Engine: 21 numeric keys (label.shadow_edge_max_range_m the latest) plus the two label
-  // switches and fuse.height_rules; daemon tables: 67 more (with [pose]'s three odometry
-  // plausibility limits); [odometry]: 24.
-  CHECK(travd::config_keys().size() == 115);
+  // Engine: 23 numeric keys (normals.evaluate_every_nth_row / _column the latest) plus the
+  // two label switches and fuse.height_rules; daemon tables: 67 more (with [pose]'s three
+  // odometry plausibility limits); [odometry]: 24.
+  CHECK(travd::config_keys().size() == 117);
 }
 
 TEST_CASE("to_toml escapes every control character a string can hold, DEL included", "[config]") {
