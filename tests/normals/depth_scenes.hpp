@@ -1,5 +1,6 @@
 // Analytic depth images for the normals tests: planes and a floor-box-wall
-// scene rendered by exact ray intersection, optional Kinect-like noise.
+// scene rendered by exact ray intersection, optional Kinect-like noise; seeded
+// random depth; and the validity-mask comparison the path tests share.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -147,6 +148,15 @@ inline DepthImage random_depth(const Intrinsics& k, unsigned seed) {
     }
   }
   return d;
+}
+
+// Pixels where one image has a normal and the other has none.
+inline std::size_t mask_mismatches(const NormalImage& a, const NormalImage& b) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.normals.size(); ++i) {
+    n += std::isfinite(a.normals[i].x()) != std::isfinite(b.normals[i].x()) ? 1 : 0;
+  }
+  return n;
 }
 
 }  // namespace travd::test

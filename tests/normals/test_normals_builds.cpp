@@ -27,14 +27,6 @@ bool same_bits(const NormalImage& a, const NormalImage& b) {
          std::memcmp(a.normals.data(), b.normals.data(), a.normals.size() * sizeof(a.normals[0])) == 0;
 }
 
-std::size_t mask_mismatches(const NormalImage& a, const NormalImage& b) {
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.normals.size(); ++i) {
-    n += std::isfinite(a.normals[i].x()) != std::isfinite(b.normals[i].x()) ? 1 : 0;
-  }
-  return n;
-}
-
 }  // namespace
 
 TEST_CASE("normals: the AVX-512VL build of the kernel equals the AVX2 build bit for bit", "[normals][simd]") {
@@ -51,7 +43,7 @@ TEST_CASE("normals: the AVX-512VL build of the kernel equals the AVX2 build bit 
       const NormalImage avx2 = estimate(k, NormalsPath::kAvx2, depth);
       const NormalImage scalar = estimate(k, NormalsPath::kScalar, depth);
       CHECK(same_bits(best, avx2));
-      CHECK(mask_mismatches(best, scalar) == 0);
+      CHECK(test::mask_mismatches(best, scalar) == 0);
     }
   }
 }

@@ -72,14 +72,6 @@ RowCheck check_rows(const NormalImage& full, const NormalImage& rows, int nth_ro
   return c;
 }
 
-std::size_t mask_mismatches(const NormalImage& a, const NormalImage& b) {
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.normals.size(); ++i) {
-    n += std::isfinite(a.normals[i].x()) != std::isfinite(b.normals[i].x()) ? 1 : 0;
-  }
-  return n;
-}
-
 }  // namespace
 
 TEST_CASE("normals: evaluated rows / columns equal the full evaluation there, the others copy a neighbour",
@@ -107,7 +99,7 @@ TEST_CASE("normals: evaluated rows / columns equal the full evaluation there, th
           if (path == NormalsPath::kScalar) {
             scalar_rows = rows;
           } else {
-            CHECK(mask_mismatches(rows, scalar_rows) == 0);
+            CHECK(test::mask_mismatches(rows, scalar_rows) == 0);
           }
         }
       }
