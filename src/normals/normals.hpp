@@ -67,11 +67,11 @@ struct NormalsConfig {
   // point. Even rows are bit for bit the full evaluation, and the odometry
   // reads only even rows and columns (its strides are even), so it is not
   // changed; the grid's cells average the copies.
-  int evaluate_every_nth_row = 1;
+  int evaluate_every_nth_row = 2;
   // Likewise for the columns of the evaluated rows (2 with 2: a 2x2 lattice,
   // 1/4 of the windows): an odd column's pixel takes the normal of the pixel
   // left of it by the same rule; a skipped row's pixel always the one above.
-  int evaluate_every_nth_column = 1;
+  int evaluate_every_nth_column = 2;
 };
 
 // Hard limits that keep the fixed-point integral images exact (all sums < 2^53).

@@ -14,6 +14,16 @@
 namespace travd {
 namespace {
 
+// These tests define the window evaluation itself, so every pixel's window is
+// evaluated; the default 2x2 lattice and its copy rule are checked against
+// this in test_normals_rows.cpp.
+NormalsConfig every_window() {
+  NormalsConfig c;
+  c.evaluate_every_nth_row = 1;
+  c.evaluate_every_nth_column = 1;
+  return c;
+}
+
 using test::angle_deg;
 using test::Plane;
 using test::plane_through;
@@ -82,7 +92,7 @@ Eigen::Vector3d rotated_facing(const Eigen::Vector3d& axis, double deg) {
 }  // namespace
 
 TEST_CASE("normals: planes at several orientations and depths give their exact normal", "[normals]") {
-  const NormalsConfig config;
+  const NormalsConfig config = every_window();
   const std::vector<Eigen::Vector3d> normals = {Eigen::Vector3d(0, 0, -1), rotated_facing({1, 0, 0}, 35.0),
                                                 rotated_facing({0, 1, 0}, -50.0), rotated_facing({1, 1, 0}, 60.0),
                                                 rotated_facing({1, 0, 0}, -75.0)};
@@ -114,7 +124,7 @@ TEST_CASE("normals: planes at several orientations and depths give their exact n
 TEST_CASE("normals: planes 8-9 m away and far to the side keep exact normals", "[normals]") {
   // Float integral images of E[xx] - E[x]^2 lose all precision here (z^2 = 72
   // m^2 against a patch variance of ~1e-4 m^2); the exact fixed point does not.
-  NormalsConfig config;
+  NormalsConfig config = every_window();
   config.max_depth_m = kMaxSupportedDepthM;
   const Intrinsics k = Intrinsics::kinect_default(640, 480);
   struct Case {
@@ -163,7 +173,7 @@ TEST_CASE("normals: planes 8-9 m away and far to the side keep exact normals", "
 }
 
 TEST_CASE("normals: pixels without usable depth get a NaN point and normal", "[normals]") {
-  const NormalsConfig config;  // depth range [0.4, 5.0] m
+  const NormalsConfig config = every_window();  // depth range [0.4, 5.0] m
   const Intrinsics k = Intrinsics::kinect_default(320, 240);
   DepthImage depth;
   depth.resize(k.width_px, k.height_px);
@@ -212,7 +222,7 @@ TEST_CASE("normals: a window with too few valid points gives no normal", "[norma
   for (int v = 0; v < k.height_px; ++v) {
     for (int u = 0; u < k.width_px; u += 2) depth.depth_m[index(k, u, v)] = 1.5f;
   }
-  NormalsConfig config;
+  NormalsConfig config = every_window();
   config.min_half_window_px = 5;
   config.max_half_window_px = 5;
   // Interior pixels whose window is not clipped by the left or right border.
@@ -251,7 +261,7 @@ TEST_CASE("normals: a window across a depth discontinuity gives no normal", "[no
   // with half window 4, pixels whose window reaches them (columns 155..164,
   // or rows 115..124) get no normal; every other pixel does.
   const Intrinsics k = Intrinsics::kinect_default(320, 240);
-  NormalsConfig config;
+  NormalsConfig config = every_window();
   config.min_half_window_px = 4;
   config.max_half_window_px = 4;
   for (const bool vertical_edge : {true, false}) {
@@ -284,7 +294,7 @@ TEST_CASE("normals: a window across a depth discontinuity gives no normal", "[no
 
 TEST_CASE("normals: line-like windows give no normal", "[normals]") {
   const Intrinsics k = Intrinsics::kinect_default(320, 240);
-  NormalsConfig config;
+  NormalsConfig config = every_window();
   config.min_half_window_px = 3;
   config.max_half_window_px = 3;
   config.min_valid_fraction = 0.05;
@@ -321,7 +331,7 @@ TEST_CASE("normals: every normal is oriented towards the camera", "[normals]") {
   // Planes given with normals pointing away from the camera, and two side
   // walls whose camera-facing normals point in opposite directions.
   const Intrinsics k = Intrinsics::kinect_default(320, 240);
-  const NormalsConfig config;
+  const NormalsConfig config = every_window();
   const Plane away = plane_through(Eigen::Vector3d(0.2, -0.3, 1.0), {0.0, 0.0, 2.0});
   DepthImage walls;
   walls.resize(k.width_px, k.height_px);
@@ -400,7 +410,7 @@ WindowPca brute_force_pca(const DepthImage& depth, const Intrinsics& k, const No
 
 TEST_CASE("normals: the AVX2 path matches the scalar reference on a noisy scene with steps", "[normals][simd]") {
   const test::FloorBoxScene scene;
-  const NormalsConfig config;
+  const NormalsConfig config = every_window();
   // 203 x 157: a width that is not a multiple of the 8-pixel SIMD step.
   for (const Intrinsics& k : {Intrinsics::kinect_default(640, 480), Intrinsics::kinect_default(320, 240),
                               Intrinsics::kinect_default(203, 157)}) {
