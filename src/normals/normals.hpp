@@ -32,6 +32,9 @@
 //               are edge pixels, so the rule is symmetric,
 //             - is line-like: l2 / l3 below ~1e-3, with l1 <= l2 <= l3 the
 //               covariance eigenvalues (the points are nearly collinear).
+// With evaluate_every_nth_row / _column = 2 (the default) only the pixels of
+// even rows and columns are evaluated so; the others copy a neighbour's normal
+// (NormalsConfig says by which rule).
 // Both paths decide validity from the same exact sums with the same
 // operations, so their NaN masks and points are identical; their normals
 // differ by rounding (well under 0.01 deg where l1 / l2 < 0.3).
@@ -60,17 +63,22 @@ struct NormalsConfig {
   // Depths outside [min_depth_m, max_depth_m] are treated as invalid.
   double min_depth_m = 0.4;
   double max_depth_m = 5.0;
-  // 1: every pixel's window is evaluated. 2: only even rows' windows (the
-  // covariance and eigen step: ~3/4 of the stage's time); a pixel of an odd
-  // row takes the normal of the pixel above when it holds depth itself and
-  // that normal is valid, else none, turned so that n . p < 0 for its own
-  // point. Even rows are bit for bit the full evaluation, and the odometry
-  // reads only even rows and columns (its strides are even), so it is not
-  // changed; the grid's cells average the copies.
+  // 1: every pixel's window is evaluated. 2: only even rows' windows (their
+  // sums, covariance and eigen step were 73 % of the stage's time on a real
+  // frame, the integral rows 27 %); a pixel of an odd row takes the normal of
+  // the pixel above when it holds depth itself and that normal is valid, else
+  // none, turned so that n . p < 0 for its own point. Evaluated pixels are bit
+  // for bit the full evaluation; the odometry reads only even rows and columns
+  // (its strides are even), so its input is unchanged; the grid's cells
+  // average the copies.
   int evaluate_every_nth_row = 2;
   // Likewise for the columns of the evaluated rows (2 with 2: a 2x2 lattice,
   // 1/4 of the windows): an odd column's pixel takes the normal of the pixel
   // left of it by the same rule; a skipped row's pixel always the one above.
+  // Measured 2026-12-18, this machine, real fr1_xyz frames: the lattice cut
+  // the stage from 3.32 to 1.85 ms (every 2nd row alone: 2.26 ms), 28.6 M to
+  // 18.2 M instructions a frame; the simulated 640x480 maps and the fr1_xyz
+  // trajectory came out identical (README, Benchmarks).
   int evaluate_every_nth_column = 2;
 };
 
