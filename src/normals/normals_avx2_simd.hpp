@@ -30,6 +30,17 @@ using Index = std::ptrdiff_t;
 TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
 TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
 
+// Start of integral row `integral_row` in the ring (KernelView::ring).
+TRAVD_INLINE double* ring_slot(const KernelView& k, int integral_row) {
+  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kEntryDoubles;
+}
+
+// All ones in the lanes whose depth is in [min_depth_f, max_depth_f] (NaN fails).
+TRAVD_INLINE __m256 has_depth8(const KernelView& k, __m256 z) {
+  return _mm256_and_ps(_mm256_cmp_ps(z, _mm256_set1_ps(k.min_depth_f), _CMP_GE_OQ),
+                       _mm256_cmp_ps(z, _mm256_set1_ps(k.max_depth_f), _CMP_LE_OQ));
+}
+
 TRAVD_INLINE __m256d round_half_even(__m256d v) {
   return _mm256_round_pd(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
 }
