@@ -3,6 +3,8 @@
 // stage does, so only DepthOdometry::track() is timed. The frames are tracked
 // in recorded order (a fresh odometry every pass), so keyframe changes and
 // convergence are those of the real sequence. Skips when the data is absent.
+// The argument is odometry.normal_window_m in mm (0: the normals stage's
+// normals; else the odometry computes its own at the pixels it reads).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -49,7 +51,9 @@ void BM_OdometryTrackFr1Xyz(benchmark::State& state) {
     state.SkipWithError("TUM fr1_xyz not found at " TRAVD_TUM_FR1_XYZ_DIR " (set -DTRAVD_TUM_FR1_XYZ_DIR=...)");
     return;
   }
-  travd::DepthOdometry odometry(travd::OdometryConfig{}, r->intrinsics);
+  travd::OdometryConfig config;
+  config.normal_window_m = static_cast<double>(state.range(0)) / 1000.0;
+  travd::DepthOdometry odometry(config, r->intrinsics);
   std::size_t i = 0;
   int iterations = 0;
   for (auto _ : state) {
@@ -65,7 +69,7 @@ void BM_OdometryTrackFr1Xyz(benchmark::State& state) {
   }
   state.counters["gn_steps"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_OdometryTrackFr1Xyz)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_OdometryTrackFr1Xyz)->Arg(0)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 

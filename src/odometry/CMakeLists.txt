@@ -1,6 +1,6 @@
 # Depth odometry (issue 8): point-to-plane ICP against a keyframe, pure.
 travd_stage(odometry
-  SOURCES odometry_config.cpp odometry_types.cpp keyframe_model.cpp point_to_plane.cpp point_to_plane_avx2.cpp
+  SOURCES odometry_config.cpp odometry_types.cpp local_normals.cpp keyframe_model.cpp point_to_plane.cpp point_to_plane_avx2.cpp
           degeneracy.cpp motion_model.cpp depth_odometry.cpp
   DEPS travd_core)
 # As for the normals: only the kernel TU is built for AVX2 and chosen at run

@@ -31,6 +31,7 @@ DepthOdometry::DepthOdometry(const OdometryConfig& config, const Intrinsics& int
                              const CameraToMap& start_camera_to_map)
     : config_((validate(config), config)),
       limits_(AssociationLimits::from(config)),
+      normals_(intrinsics, config.normal_window_m, config.normal_jump_m_at_1m, config.normal_max_half_window_px),
       model_(intrinsics, config.model_stride_px),
       motion_model_(config.velocity_window_frames) {
   samples_.reserve(intrinsics.width_px, intrinsics.height_px, config.finest_stride_px);
@@ -46,7 +47,7 @@ void DepthOdometry::reset(const CameraToMap& start_camera_to_map) {
 }
 
 void DepthOdometry::take_keyframe(const NormalImage& frame, const CameraToMap& camera_to_map) {
-  model_.assign(frame);
+  model_.assign(frame, normals_);
   keyframe_to_map_ = camera_to_map;
 }
 
@@ -74,7 +75,7 @@ int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
                                   config_.min_information_eigenvalue * config_.weak_rejoin_factor};
   int steps = 0;
   for (int level = config_.pyramid_levels - 1; level >= 0; --level) {
-    gather_samples(frame, config_.finest_stride_px << level, samples_);
+    gather_samples(frame, config_.finest_stride_px << level, normals_, samples_);
     for (int it = 0; it < config_.max_iterations_per_level; ++it) {
       accumulate_point_to_plane(samples_, model_, keyframe_from_current, limits_, sums_);
       if (sums_.inliers < 6) break;  // nothing to solve at this level; try finer
@@ -138,6 +139,7 @@ OdometryResult DepthOdometry::track(const NormalImage& frame, const OdometryInpu
       frame.points_m.size() != frame.normals.size()) {
     throw std::invalid_argument("DepthOdometry::track: frame size differs from the intrinsics");
   }
+  normals_.prepare(frame);
   OdometryResult result;
   if (!initialised_) {
     take_keyframe(frame, start_);

@@ -1,7 +1,9 @@
 // Depth odometry: the paper's "incremental ICP-based matching approach that
 // uses the point clouds and normal vectors" as a pose source (issue 8).
 //
-// Per frame (the NormalImage the normals stage already computed):
+// Per frame (the NormalImage the normals stage already computed; its normals,
+// or with normal_window_m > 0 the odometry's own from its points,
+// local_normals.hpp):
 //   1. Initial guess: last pose * motion, motion = input.prior_motion, else
 //      (prior_rotation, constant-velocity translation), else constant velocity
 //      (per frame, the mean over velocity_window_frames, motion_model.hpp).
@@ -74,6 +76,7 @@ class DepthOdometry {
 
   OdometryConfig config_;
   AssociationLimits limits_;
+  LocalNormals normals_;  // the odometry's own, when config.normal_window_m > 0
   KeyframeModel model_;
   CameraToMap start_ = CameraToMap::Identity();
   CameraToMap keyframe_to_map_ = CameraToMap::Identity();

@@ -25,7 +25,8 @@ KeyframeModel::KeyframeModel(const Intrinsics& intrinsics, int model_stride_px)
   pixels_.assign(n, Pixel{nan, nan});
 }
 
-void KeyframeModel::assign(const NormalImage& frame) {
+void KeyframeModel::assign(const NormalImage& frame, const LocalNormals& normals) {
+  const bool own_normals = normals.enabled();
   if (frame.width_px != intrinsics_.width_px || frame.height_px != intrinsics_.height_px) {
     throw std::invalid_argument("KeyframeModel::assign: frame size differs from the intrinsics");
   }
@@ -36,7 +37,7 @@ void KeyframeModel::assign(const NormalImage& frame) {
       const std::size_t in = row + static_cast<std::size_t>(i * stride_);
       Pixel& pixel = pixels_[out];
       pixel.point = frame.points_m[in];
-      pixel.normal = frame.normals[in];
+      pixel.normal = own_normals ? normals.at(i * stride_, j * stride_) : frame.normals[in];
       // One NaN test at lookup time: a point without a normal is unusable here.
       if (!pixel.normal.allFinite()) pixel.point = pixel.normal;
     }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "odometry/local_normals.hpp"
 
 namespace travd {
 
@@ -23,8 +24,9 @@ class KeyframeModel {
  public:
   KeyframeModel(const Intrinsics& intrinsics, int model_stride_px);
 
-  // Keeps every model_stride_px-th pixel of frame, in u and v.
-  void assign(const NormalImage& frame);
+  // Keeps every model_stride_px-th pixel of frame, in u and v; their normals
+  // are normals.at() (prepared for frame) when normals.enabled(), else the frame's.
+  void assign(const NormalImage& frame, const LocalNormals& normals);
   // Forgets the model (lookups fail until the next assign()).
   void clear() { valid_ = false; }
   [[nodiscard]] bool valid() const { return valid_; }

@@ -36,6 +36,9 @@ void validate(const OdometryConfig& c) {
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(point_sigma_m);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(converged_translation_m);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(converged_rotation_deg);
+  TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_window_m);
+  TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_jump_m_at_1m);
+  TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_max_half_window_px);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(gravity_sigma_deg);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(min_information_eigenvalue);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(weak_rejoin_factor);

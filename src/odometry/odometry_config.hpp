@@ -51,6 +51,19 @@ struct OdometryConfig {
   double converged_translation_m = 5e-5;
   double converged_rotation_deg = 0.005;
 
+  // --- the odometry's own normals (local_normals.hpp) --------------------
+  // Edge length of the metric window of the normals the odometry measures its
+  // residuals against, computed at the pixels it reads from the points image;
+  // 0 takes the normals stage's (normals.window_m, the labelling's 6 cm).
+  double normal_window_m = 0.0;
+  // Largest half window of those normals in pixels (a near surface's window
+  // stops growing there, as the normals stage's max_half_window_px).
+  int normal_max_half_window_px = 16;
+  // Neighbouring taps of that window whose depths differ by more than this
+  // times z^2 (z in m) mark a discontinuity: no normal there (the normals
+  // stage's discontinuity_jump_m_at_1m rule).
+  double normal_jump_m_at_1m = 0.03;
+
   // --- priors -----------------------------------------------------------
   // Gravity (when the input carries it): sigma of the camera's tilt prior
   // relative to the gravity-aligned map frame. <= 0 disables the prior.
@@ -120,6 +133,9 @@ inline constexpr ValueRange robust_scale_m = open_closed(0.0, 1.0);
 inline constexpr ValueRange point_sigma_m = open_closed(0.0, 1.0);
 inline constexpr ValueRange converged_translation_m = closed_open(0.0, 0.01);
 inline constexpr ValueRange converged_rotation_deg = closed_open(0.0, 1.0);
+inline constexpr ValueRange normal_window_m = closed(0.0, 0.2);
+inline constexpr ValueRange normal_jump_m_at_1m = open_closed(0.0, 1.0);
+inline constexpr ValueRange normal_max_half_window_px = closed(2, 16);
 inline constexpr ValueRange gravity_sigma_deg = closed(-1.0, 90.0);
 inline constexpr ValueRange min_information_eigenvalue = closed_open(0.0, 1.0);
 inline constexpr ValueRange weak_rejoin_factor = closed(1.0, 100.0);

@@ -39,16 +39,18 @@ void SampleSet::reserve(int width_px, int height_px, int stride_px) {
   count = 0;
 }
 
-void gather_samples(const NormalImage& frame, int stride_px, SampleSet& out) {
+void gather_samples(const NormalImage& frame, int stride_px, const LocalNormals& normals, SampleSet& out) {
+  const bool own_normals = normals.enabled();
   std::size_t count = 0;
   for (int v = stride_px / 2; v < frame.height_px; v += stride_px) {
     const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(frame.width_px);
     for (int u = stride_px / 2; u < frame.width_px; u += stride_px) {
       const std::size_t i = row + static_cast<std::size_t>(u);
       const Eigen::Vector3f& p = frame.points_m[i];
-      const Eigen::Vector3f& n = frame.normals[i];
-      // NaN compares false: one test per vector rejects missing depth or normal.
-      if (!(p.z() > 0.0f) || !(n.z() == n.z())) continue;
+      if (!(p.z() > 0.0f)) continue;
+      const Eigen::Vector3f n = own_normals ? normals.at(u, v) : frame.normals[i];
+      // NaN compares false: one test per vector rejects a missing normal.
+      if (!(n.z() == n.z())) continue;
       if (count == out.px.size()) throw std::invalid_argument("gather_samples: SampleSet reserved for a larger stride");
       out.px[count] = p.x(), out.py[count] = p.y(), out.pz[count] = p.z();
       out.nx[count] = n.x(), out.ny[count] = n.y(), out.nz[count] = n.z();

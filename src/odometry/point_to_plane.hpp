@@ -19,6 +19,7 @@
 #pragma once
 
 #include "odometry/keyframe_model.hpp"
+#include "odometry/local_normals.hpp"
 #include "odometry/odometry_config.hpp"
 #include "odometry/odometry_types.hpp"
 
@@ -37,8 +38,9 @@ struct SampleSet {
 };
 
 // Pixels (stride/2 + i*stride, stride/2 + j*stride) with a finite point and
-// normal, row by row. Never allocates once out is reserved for that stride.
-void gather_samples(const NormalImage& frame, int stride_px, SampleSet& out);
+// normal, row by row; the normal is normals.at() (prepared for frame) when
+// normals.enabled(), else the frame's. Never allocates once out is reserved for that stride.
+void gather_samples(const NormalImage& frame, int stride_px, const LocalNormals& normals, SampleSet& out);
 
 struct PointToPlaneSums {
   Matrix6d jtwj = Matrix6d::Zero();

@@ -2,7 +2,7 @@
 # from TRAVD_TUM_FR1_XYZ_DIR (the top-level CMakeLists.txt) and skips with a message without it.
 travd_test(odometry
   SOURCES test_depth_odometry.cpp test_odometry_steady.cpp test_odometry_real.cpp test_odometry_config.cpp
-          test_trajectory_score.cpp test_point_to_plane.cpp test_motion_model.cpp
+          test_trajectory_score.cpp test_point_to_plane.cpp test_motion_model.cpp test_local_normals.cpp
   DEPS travd_odometry travd_eval travd_normals travd_sim travd_acquire)
 target_compile_definitions(test_odometry PRIVATE TRAVD_TUM_FR1_XYZ_DIR="${TRAVD_TUM_FR1_XYZ_DIR}")
 

@@ -17,6 +17,9 @@ using travd::test::at_time;
 using travd::test::camera_pose;
 
 TEST_CASE("odometry: two rendered frames with a known motion, within 1 mm and 0.05 deg", "[odometry]") {
+  // The normals stage's normals, and the odometry's own over 1.5 and 3 cm.
+  OdometryConfig config;
+  config.normal_window_m = GENERATE(0.0, 0.015, 0.03);
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     travd::sim::SimRandom rng(100 + seed);
     travd::test::OdometryRig rig(travd::test::boxes_scene(seed), 640, 480, false);
@@ -28,10 +31,10 @@ TEST_CASE("odometry: two rendered frames with a known motion, within 1 mm and 0.
     const NormalImage frame_a = rig.render(a);
     const NormalImage frame_b = rig.render(b);
 
-    DepthOdometry odometry(OdometryConfig{}, rig.intrinsics(), a);
+    DepthOdometry odometry(config, rig.intrinsics(), a);
     REQUIRE(odometry.track(frame_a, at_time(0.0)).status == OdometryStatus::kInitialising);
     const OdometryResult r = odometry.track(frame_b, at_time(1.0 / 30.0));
-    INFO("seed " << seed << " status " << to_string(r.status) << " reason " << to_string(r.reason) << " inliers "
+    INFO("normal_window_m " << config.normal_window_m << " seed " << seed << " status " << to_string(r.status) << " reason " << to_string(r.reason) << " inliers "
                  << r.inliers << " share " << r.inlier_share << " smallest eigenvalue " << r.eigenvalues(0));
     CHECK(r.status == OdometryStatus::kGood);
     const Eigen::Isometry3d error = b.inverse() * r.camera_to_map;
@@ -45,6 +48,8 @@ TEST_CASE("odometry: two rendered frames with a known motion, within 1 mm and 0.
 TEST_CASE("odometry: a floor-only view is degenerate and keeps the prior in the weak directions", "[odometry]") {
   travd::test::OdometryRig rig(travd::test::floor_scene(), 640, 480, false);
   travd::sim::SimRandom rng(7);
+  OdometryConfig config;
+  config.normal_window_m = GENERATE(0.0, 0.03);
   for (int trial = 0; trial < 3; ++trial) {
     const CameraToMap a = camera_pose(0.0, 0.0, 0.55, 360.0 * rng.uniform01(), 20.0);
     // Truth: forward 2 cm, yaw 1 deg, and a 5 mm bump up with a 0.3 deg tilt.
@@ -62,10 +67,11 @@ TEST_CASE("odometry: a floor-only view is degenerate and keeps the prior in the 
     OdometryInput input = at_time(1.0 / 30.0);
     input.prior_motion = a.inverse() * b_prior;
 
-    DepthOdometry odometry(OdometryConfig{}, rig.intrinsics(), a);
+    DepthOdometry odometry(config, rig.intrinsics(), a);
     (void)odometry.track(rig.render(a), at_time(0.0));
     const OdometryResult r = odometry.track(rig.render(b), input);
-    INFO("trial " << trial << " status " << to_string(r.status) << " eigenvalues " << r.eigenvalues.transpose());
+    INFO("normal_window_m " << config.normal_window_m << " trial " << trial << " status " << to_string(r.status)
+                            << " eigenvalues " << r.eigenvalues.transpose());
     CHECK(r.status == OdometryStatus::kDegenerate);
     CHECK(r.reason == travd::OdometryReason::kWeakDirections);
     CHECK(r.weak_count == 3);
@@ -83,6 +89,30 @@ TEST_CASE("odometry: a floor-only view is degenerate and keeps the prior in the 
     const Eigen::Vector3d up_true = b.linear().transpose() * Eigen::Vector3d::UnitZ();
     CHECK(std::acos(std::min(1.0, up_cam.dot(up_true))) / travd::test::kDeg < 0.02);
   }
+}
+
+TEST_CASE("odometry: a noisy floor-only view stays degenerate with the odometry's own normals", "[odometry]") {
+  // Kinect noise spreads a little information into the floor's unobservable
+  // directions (the noisier the normals, the more): min_information_eigenvalue
+  // must stay above it for every normal window the docs recommend.
+  travd::test::OdometryRig rig(travd::test::floor_scene(), 640, 480, true);
+  OdometryConfig config;
+  config.normal_window_m = GENERATE(0.0, 0.015, 0.02, 0.03);
+  const CameraToMap a = camera_pose(0.0, 0.0, 0.55, 30.0, 20.0);
+  DepthOdometry odometry(config, rig.intrinsics(), a);
+  (void)odometry.track(rig.render(a, 1), at_time(0.0));
+  double largest_weak = 0.0;
+  for (int f = 1; f <= 20; ++f) {
+    const CameraToMap b = camera_pose(0.01 * f, 0.0, 0.55, 30.0 + 0.2 * f, 20.0);
+    const OdometryResult r = odometry.track(rig.render(b, static_cast<std::uint64_t>(f + 1)), at_time(f / 30.0));
+    INFO("normal_window_m " << config.normal_window_m << " frame " << f << " status " << to_string(r.status)
+                            << " eigenvalues " << r.eigenvalues.transpose());
+    CHECK(r.status == OdometryStatus::kDegenerate);
+    CHECK(r.weak_count == 3);
+    largest_weak = std::max(largest_weak, r.eigenvalues(2));
+  }
+  INFO("largest weak eigenvalue " << largest_weak);
+  CHECK(largest_weak < 0.5 * config.min_information_eigenvalue);
 }
 
 TEST_CASE("odometry: a 1 m jump and a frame of another scene are lost, then tracking resumes", "[odometry]") {

@@ -18,7 +18,8 @@ TEST_CASE("point to plane: the SIMD kernel gives the scalar reference's sums", "
   travd::test::OdometryRig rig(travd::test::boxes_scene(31), 640, 480, true);
   const travd::CameraToMap a = travd::test::camera_pose(0.0, 0.0, 0.55, 0.0, 20.0);
   travd::KeyframeModel model(rig.intrinsics(), 2);
-  model.assign(rig.render(a, 1));
+  const travd::LocalNormals stage_normals(rig.intrinsics(), 0.0, 0.03);  // disabled: the frame's normals
+  model.assign(rig.render(a, 1), stage_normals);
   travd::sim::SimRandom rng(9);
   for (int trial = 0; trial < 6; ++trial) {
     const Eigen::Isometry3d motion = travd::test::random_motion(rng, 0.02 * rng.uniform01(), 2.0 * rng.uniform01());
@@ -26,7 +27,7 @@ TEST_CASE("point to plane: the SIMD kernel gives the scalar reference's sums", "
     travd::SampleSet samples;
     const int stride = trial % 2 == 0 ? 4 : 8;
     samples.reserve(frame.width_px, frame.height_px, stride);
-    travd::gather_samples(frame, stride, samples);
+    travd::gather_samples(frame, stride, stage_normals, samples);
     travd::OdometryConfig config;
     config.robust_loss = trial < 3 ? travd::RobustLoss::kHuber : travd::RobustLoss::kTukey;
     const auto limits = travd::AssociationLimits::from(config);

@@ -1,0 +1,127 @@
+// The odometry's own small-support normals (local_normals.hpp): a plane's
+// normal recovered exactly, a depth jump refused within the window and not
+// beyond it, the half window from the metric window, missing depth.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+
+#include "odometry/local_normals.hpp"
+
+namespace {
+
+using travd::Intrinsics;
+using travd::LocalNormals;
+using travd::NormalImage;
+
+Intrinsics kinect() {
+  Intrinsics k;
+  k.width_px = 640;
+  k.height_px = 480;
+  k.fx_px = 525.0;
+  k.fy_px = 525.0;
+  k.cx_px = 319.5;
+  k.cy_px = 239.5;
+  return k;
+}
+
+// The points image of the surface depth(ray) along each pixel's ray (z = 1).
+NormalImage points_image(const Intrinsics& k, const std::function<float(const Eigen::Vector3f&, int u)>& depth) {
+  NormalImage image;
+  image.resize(k.width_px, k.height_px);
+  for (int v = 0; v < k.height_px; ++v) {
+    for (int u = 0; u < k.width_px; ++u) {
+      const Eigen::Vector3f ray(static_cast<float>((u - k.cx_px) / k.fx_px),
+                                static_cast<float>((v - k.cy_px) / k.fy_px), 1.0f);
+      const float z = depth(ray, u);
+      const auto i = static_cast<std::size_t>(v * k.width_px + u);
+      image.points_m[i] = z > 0.0f ? Eigen::Vector3f(ray * z)
+                                   : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    }
+  }
+  return image;
+}
+
+// The plane n . p = -d (d > 0: n faces the camera).
+NormalImage plane_image(const Intrinsics& k, const Eigen::Vector3f& n, float d) {
+  return points_image(k, [&](const Eigen::Vector3f& ray, int) { return -d / n.dot(ray); });
+}
+
+}  // namespace
+
+TEST_CASE("local normals: the half window follows the metric window", "[odometry][normals]") {
+  const LocalNormals normals(kinect(), 0.03, 0.03);
+  CHECK(normals.enabled());
+  CHECK_FALSE(LocalNormals(kinect(), 0.0, 0.03).enabled());
+  // r = round(0.5 * 0.03 * 525 / z), clamped to [1, 16].
+  CHECK(normals.half_window_px(1.0f) == 8);   // 7.875
+  CHECK(normals.half_window_px(2.0f) == 4);   // 3.94
+  CHECK(normals.half_window_px(0.5f) == 16);  // 15.75
+  CHECK(normals.half_window_px(0.3f) == 16);  // 26, capped
+  CHECK(normals.half_window_px(5.0f) == 2);   // 1.575
+  CHECK(normals.half_window_px(20.0f) == 1);  // 0.39, at least 1
+  CHECK(LocalNormals(kinect(), 0.015, 0.03).half_window_px(1.0f) == 4);  // 3.94
+}
+
+TEST_CASE("local normals: a tilted plane's normal is recovered exactly", "[odometry][normals]") {
+  const Intrinsics k = kinect();
+  const Eigen::Vector3f n = Eigen::Vector3f(0.3f, -0.4f, -1.0f).normalized();
+  const NormalImage image = plane_image(k, n, 1.2f);
+  for (const double window_m : {0.015, 0.03, 0.06}) {
+    LocalNormals normals(k, window_m, 0.03);
+    normals.prepare(image);
+    // Inside, near the borders (window clipped), in the corners, and an odd
+    // pixel (read at the even one before it).
+    for (const auto& [u, v] : {std::pair{320, 240}, {100, 50}, {600, 400}, {0, 0}, {638, 478}, {2, 240}, {320, 478},
+                               {101, 51}}) {
+      const Eigen::Vector3f got = normals.at(u, v);
+      INFO("window " << window_m << " pixel " << u << ", " << v << " normal " << got.transpose());
+      REQUIRE(got.allFinite());
+      CHECK(std::abs(got.norm() - 1.0f) < 1e-5f);
+      CHECK(got.dot(n) > 1.0f - 1e-6f);  // within 0.08 deg, and facing the camera
+    }
+  }
+}
+
+TEST_CASE("local normals: a depth jump refuses the normals whose window spans it, no others", "[odometry][normals]") {
+  const Intrinsics k = kinect();
+  // A wall at 1.0 m left of column 320, one at 1.2 m from it on: 0.2 m > 0.03 m.
+  const NormalImage image =
+      points_image(k, [](const Eigen::Vector3f&, int u) { return u < 320 ? 1.0f : 1.2f; });
+  LocalNormals normals(k, 0.03, 0.03);
+  normals.prepare(image);
+  REQUIRE(normals.half_window_px(1.0f) == 8);
+  REQUIRE(normals.half_window_px(1.2f) == 7);  // 6.56: 6 px on the even grid
+  // The even pixels 318 and 320 jump: both are edge points. A window reaches
+  // r (8) px on the near side and 6 px on the far side; one grid step further
+  // out it does not.
+  const Eigen::Vector3f facing(0.0f, 0.0f, -1.0f);
+  CHECK_FALSE(normals.at(318 - 8, 240).allFinite());
+  CHECK(normals.at(318 - 10, 240).isApprox(facing, 1e-6f));
+  CHECK_FALSE(normals.at(320 + 6, 240).allFinite());
+  CHECK(normals.at(320 + 8, 240).isApprox(facing, 1e-6f));
+  // A larger threshold takes the jump for a steep surface.
+  LocalNormals lenient(k, 0.03, 0.5);
+  lenient.prepare(image);
+  CHECK(lenient.at(318, 240).allFinite());
+
+  // A steep but continuous plane (70 deg from the view axis) keeps its normals.
+  const Eigen::Vector3f steep = Eigen::Vector3f(std::sin(1.22f), 0.0f, -std::cos(1.22f)).normalized();
+  normals.prepare(plane_image(k, steep, 0.5f));
+  const Eigen::Vector3f got = normals.at(320, 240);
+  REQUIRE(got.allFinite());
+  CHECK(got.dot(steep) > 1.0f - 1e-5f);
+}
+
+TEST_CASE("local normals: missing depth at the centre or in most taps gives none", "[odometry][normals]") {
+  const Intrinsics k = kinect();
+  LocalNormals normals(k, 0.03, 0.03);
+  // Depth on every 8th column left of 330, on all from there.
+  normals.prepare(points_image(k, [](const Eigen::Vector3f&, int u) { return u % 8 == 0 || u >= 330 ? 1.0f : 0.0f; }));
+  CHECK_FALSE(normals.at(322, 240).allFinite());  // no depth at the centre
+  // At (320, 240), r = 8: the even columns 312..328, depth in 312, 320 and
+  // 328 only: 3 of 9 < 0.6.
+  CHECK_FALSE(normals.at(320, 240).allFinite());
+  // At (340, 240) every grid point has depth.
+  CHECK(normals.at(340, 240).allFinite());
+}
