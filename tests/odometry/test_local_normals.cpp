@@ -14,16 +14,7 @@ using travd::Intrinsics;
 using travd::LocalNormals;
 using travd::NormalImage;
 
-Intrinsics kinect() {
-  Intrinsics k;
-  k.width_px = 640;
-  k.height_px = 480;
-  k.fx_px = 525.0;
-  k.fy_px = 525.0;
-  k.cx_px = 319.5;
-  k.cy_px = 239.5;
-  return k;
-}
+Intrinsics kinect() { return Intrinsics::kinect_default(640, 480); }  // f = 525 px
 
 // The points image of the surface depth(ray) along each pixel's ray (z = 1).
 NormalImage points_image(const Intrinsics& k, const std::function<float(const Eigen::Vector3f&, int u)>& depth) {
