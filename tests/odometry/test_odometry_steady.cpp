@@ -98,7 +98,10 @@ TEST_CASE("odometry: no allocation per frame once warm", "[odometry][alloc]") {
     const CameraToMap pose = camera_pose(0.06 * i, 0.0, 0.55, 0.0, 20.0);
     frames.push_back(i == 8 ? other.render(pose, 8) : rig.render(pose, static_cast<std::uint64_t>(i)));
   }
-  DepthOdometry odometry(OdometryConfig{}, rig.intrinsics(), camera_pose(0.0, 0.0, 0.55, 0.0, 20.0));
+  // The normals stage's normals, and the odometry's own (their integral images).
+  OdometryConfig config;
+  config.normal_window_m = GENERATE(0.0, 0.03);
+  DepthOdometry odometry(config, rig.intrinsics(), camera_pose(0.0, 0.0, 0.55, 0.0, 20.0));
   for (int i = 0; i < 3; ++i) (void)odometry.track(frames[static_cast<std::size_t>(i)], at_time(i / 30.0));
   const long before = travd::test::allocation_count();
   int keyframes = 0, lost = 0;
@@ -109,7 +112,9 @@ TEST_CASE("odometry: no allocation per frame once warm", "[odometry][alloc]") {
   }
   odometry.reset(CameraToMap::Identity());
   (void)odometry.track(frames[0], at_time(1.0));
-  CHECK(travd::test::allocation_count() - before == 0);
+  const long allocated = travd::test::allocation_count() - before;
+  INFO("normal_window_m " << config.normal_window_m);  // INFO allocates: after the count
+  CHECK(allocated == 0);
   CHECK(keyframes >= 3);  // the counted frames did take keyframes...
   CHECK(lost >= 1);       // ...and lost track, so those paths ran too
   // The counter itself works: a fresh odometry allocates its model.
