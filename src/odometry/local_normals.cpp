@@ -55,7 +55,9 @@ void LocalNormals::prepare(const NormalImage& frame) {
   for (int gv = 0; gv < grid_h_; ++gv) {
     const Eigen::Vector3f* row = frame.points_m.data() + static_cast<std::ptrdiff_t>(2 * gv) * width_;
     Eigen::Vector3f* out = grid_points_.data() + static_cast<std::ptrdiff_t>(gv) * grid_w_;
-    for (int gu = 0; gu < grid_w_; ++gu) out[gu] = row[2 * gu].z() > 0.0f ? row[2 * gu] : Eigen::Vector3f(kNaN, kNaN, kNaN);
+    for (int gu = 0; gu < grid_w_; ++gu) {
+      out[gu] = row[2 * gu].z() > 0.0f ? row[2 * gu] : Eigen::Vector3f(kNaN, kNaN, kNaN);
+    }
   }
   // |a - b| > jump * min(a, b)^2; false when either has no depth (NaN).
   const auto jumps = [this](float a, float b) {
@@ -65,7 +67,7 @@ void LocalNormals::prepare(const NormalImage& frame) {
   std::fill(edge_.begin(), edge_.end(), 0);
   for (int gv = 0; gv < grid_h_; ++gv) {
     for (int gu = 0; gu < grid_w_; ++gu) {
-      const std::size_t i = static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_) + static_cast<std::size_t>(gu);
+      const std::size_t i = cell(gu, gv);
       const float z = grid_points_[i].z();
       if (gu + 1 < grid_w_ && jumps(z, grid_points_[i + 1].z())) edge_[i] = edge_[i + 1] = 1;
       if (gv + 1 < grid_h_ && jumps(z, grid_points_[i + static_cast<std::size_t>(grid_w_)].z())) {
@@ -79,7 +81,7 @@ void LocalNormals::prepare(const NormalImage& frame) {
     double* out = integral_.data() + static_cast<std::size_t>(gv + 1) * stride;
     double acc[kChannels] = {};
     for (int gu = 0; gu < grid_w_; ++gu) {
-      const std::size_t i = static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_) + static_cast<std::size_t>(gu);
+      const std::size_t i = cell(gu, gv);
       const Eigen::Vector3f& p = grid_points_[i];
       if (p.z() > 0.0f) {
         const double x = p.x(), y = p.y(), z = p.z();
@@ -88,15 +90,14 @@ void LocalNormals::prepare(const NormalImage& frame) {
       }
       acc[10] += edge_[i];
       const std::size_t at = static_cast<std::size_t>(gu + 1) * kChannels;
-      for (int c = 0; c < kChannels; ++c) out[at + static_cast<std::size_t>(c)] = above[at + static_cast<std::size_t>(c)] + acc[c];
+      for (std::size_t c = 0; c < static_cast<std::size_t>(kChannels); ++c) out[at + c] = above[at + c] + acc[c];
     }
   }
 }
 
 Eigen::Vector3f LocalNormals::at(int u, int v) const {
   const int gu = u / 2, gv = v / 2;
-  const Eigen::Vector3f& c =
-      grid_points_[static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_) + static_cast<std::size_t>(gu)];
+  const Eigen::Vector3f& c = grid_points_[cell(gu, gv)];
   if (!(c.z() > 0.0f)) return Eigen::Vector3f::Constant(kNaN);
   const int half = std::max(1, half_window_px(c.z()) / 2);  // in grid cells
   const int c0 = std::max(gu - half, 0), c1 = std::min(gu + half + 1, grid_w_);

@@ -54,6 +54,9 @@ class LocalNormals {
 
  private:
   static constexpr int kChannels = 12;  // x y z n | xx xy xz yy | yz zz edges 0
+  [[nodiscard]] std::size_t cell(int gu, int gv) const {
+    return static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_) + static_cast<std::size_t>(gu);
+  }
   [[nodiscard]] const double* entry(int gu, int gv) const {
     return integral_.data() + (static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_ + 1) +
                                static_cast<std::size_t>(gu)) * kChannels;

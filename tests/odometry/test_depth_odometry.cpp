@@ -34,8 +34,9 @@ TEST_CASE("odometry: two rendered frames with a known motion, within 1 mm and 0.
     DepthOdometry odometry(config, rig.intrinsics(), a);
     REQUIRE(odometry.track(frame_a, at_time(0.0)).status == OdometryStatus::kInitialising);
     const OdometryResult r = odometry.track(frame_b, at_time(1.0 / 30.0));
-    INFO("normal_window_m " << config.normal_window_m << " seed " << seed << " status " << to_string(r.status) << " reason " << to_string(r.reason) << " inliers "
-                 << r.inliers << " share " << r.inlier_share << " smallest eigenvalue " << r.eigenvalues(0));
+    INFO("normal_window_m " << config.normal_window_m << " seed " << seed << " status " << to_string(r.status)
+                            << " reason " << to_string(r.reason) << " inliers " << r.inliers << " share "
+                            << r.inlier_share << " smallest eigenvalue " << r.eigenvalues(0));
     CHECK(r.status == OdometryStatus::kGood);
     const Eigen::Isometry3d error = b.inverse() * r.camera_to_map;
     CHECK(error.translation().norm() < 0.001);
