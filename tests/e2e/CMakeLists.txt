@@ -17,7 +17,8 @@ set_tests_properties(e2e_accuracy_lab_320 PROPERTIES LABELS e2e TIMEOUT 900)
 # Issue 9: the first three rows of the 20-scene report (README; run by hand,
 # not in ctest), 320x240, 150 frames each. Limits: the figures measured on
 # them (2026-12-18, with both sides of the shadow-edge rule: mean / worst wrong 1.27 / 1.75 %,
-# unknown 9.50 / 11.08 %, obstacles called traversable 8.91 / 12.32 %; with its near side only
+# unknown 9.50 / 11.08 %, obstacles called traversable 8.91 / 12.32 %, and with the normals'
+# 2x2 lattice too 1.27 / 1.75, 9.51 / 11.08, 8.95 / 12.32; with its near side only
 # 1.30 / 1.76, 8.46 / 10.21, 9.72 / 12.43; before the rule 1.41 / 2.01, 8.29 / 9.99,
 # 11.91 / 16.28) plus the margins of accuracy.sh (0.3, 0.5 points; 1 point for the obstacles,
 # ~10 cells a scene).
