@@ -17,10 +17,12 @@
 // (claim_normals(), normals thread only) and attaches it to its frame; the
 // label stage detaches it when it has labelled the frame (release_normals());
 // release() of a slot frees its buffer too, so a frame dropped on the way
-// cannot leak one. Three suffice: one being written, one queued into the label
-// stage (which keeps only the newest), one being labelled; when all are out
-// the normals stage waits before it takes its next frame, so the frame it
-// then takes is the newest.
+// cannot leak one. Two suffice: one being labelled, the other being written
+// or queued into the label stage. When both are out (the label stage is
+// behind) the normals stage waits before it takes its next frame, so the
+// frame it then takes is the newest. A third (the pool had three until
+// 2026-12-18) only let an overloaded pipeline hand the label stage a frame
+// one normals-time younger, for 7.4 MB resident at 640x480.
 #pragma once
 
 #include <atomic>
@@ -85,7 +87,7 @@ class ClaimFlags {
 class FramePool {
  public:
   static constexpr std::size_t kMaxSlots = 64;  // = the rings' capacity (pipeline_state.hpp)
-  static constexpr std::size_t kNormalsBuffers = 3;
+  static constexpr std::size_t kNormalsBuffers = 2;
   FramePool(std::size_t slots, const Intrinsics& intrinsics, std::size_t max_columns);
 
   // A free slot's index, or nullopt when every slot is in flight. Acquisition

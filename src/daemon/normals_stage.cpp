@@ -31,8 +31,8 @@ void NormalsStage::run(PipelineState& pipeline) {
   while (pipeline.keep_running(Stage::kNormals)) {
     if (!buffer) buffer = pipeline.pool.claim_normals();
     if (!buffer) {
-      // All three are queued into or being labelled: the label stage is
-      // behind and frees one within its frame time. Waiting here, before
+      // Both are queued into or being labelled: the label stage is behind
+      // and frees one within its frame time. Waiting here, before
       // take(), means the frame taken afterwards is the newest.
       std::this_thread::sleep_for(std::chrono::microseconds(200));
       continue;

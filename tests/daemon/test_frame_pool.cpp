@@ -44,9 +44,10 @@ TEST_CASE("frame pool: every slot once, then none until one is released", "[daem
   CHECK(pool.claim() == std::optional<std::uint16_t>(3));
 }
 
-TEST_CASE("frame pool: three normals buffers, attached to a slot and freed with it", "[daemon][frame_pool]") {
+TEST_CASE("frame pool: two normals buffers, attached to a slot and freed with it", "[daemon][frame_pool]") {
   FramePool pool(8, camera(), 100);
   REQUIRE(pool.normals_buffers() == FramePool::kNormalsBuffers);
+  static_assert(FramePool::kNormalsBuffers >= 2, "the checks below release two attached buffers");
   std::vector<std::uint16_t> slots;
   std::set<const travd::NormalImage*> images;
   for (std::size_t i = 0; i < FramePool::kNormalsBuffers; ++i) {
@@ -64,7 +65,7 @@ TEST_CASE("frame pool: three normals buffers, attached to a slot and freed with 
   }
   CHECK(images.size() == FramePool::kNormalsBuffers);  // distinct images
   CHECK(pool.normals_in_use() == FramePool::kNormalsBuffers);
-  CHECK_FALSE(pool.claim_normals());  // all out, though five slots are free
+  CHECK_FALSE(pool.claim_normals());  // all out, though six slots are free
 
   // The label stage's early release: the slot keeps going without its buffer.
   pool.release_normals(slots[0]);
@@ -76,7 +77,7 @@ TEST_CASE("frame pool: three normals buffers, attached to a slot and freed with 
   // A frame dropped on the way: releasing the slot frees its buffer.
   pool.release(slots[1]);
   CHECK(pool.normals_in_use() == FramePool::kNormalsBuffers - 2);
-  CHECK(pool.in_flight() == 2);
+  CHECK(pool.in_flight() == FramePool::kNormalsBuffers - 1);
 
   // A claimed buffer never attached (a stage stopping) goes back too.
   const auto spare = pool.claim_normals();
