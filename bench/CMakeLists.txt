@@ -5,6 +5,11 @@ foreach(b normals grid frame)
   target_include_directories(bench_${b} PRIVATE ${PROJECT_SOURCE_DIR}/bench ${PROJECT_SOURCE_DIR}/tools)
 endforeach()
 
+# The map outputs' window walk, shm publish and UDP encode (README "Benchmarks").
+add_executable(bench_publish bench_publish.cpp)
+target_link_libraries(bench_publish PRIVATE travd_shm travd_udp benchmark::benchmark travd_warnings)
+target_include_directories(bench_publish PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
 # Depth odometry on real Kinect frames (TUM fr1_xyz; skips when absent).
 add_executable(bench_odometry bench_odometry.cpp)
 target_link_libraries(bench_odometry PRIVATE travd_odometry travd_normals travd_acquire benchmark::benchmark

@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <span>
 
 #include "fuse/traversability_map.hpp"
 
@@ -44,6 +45,14 @@ struct CellSummary {
 
 // cell == nullptr: never observed (as TraversabilityMap::find returns it).
 [[nodiscard]] CellSummary summarize_cell(const TraversabilityMap& map, const MapCell* cell);
+
+// The summaries of a window's cells, row-major: out[row * width_cells +
+// column] is summarize_cell() of cell (min_ix + column, min_iy + row), for
+// out.size() / width_cells rows. One tile look-up per run of cells in a tile
+// (TraversabilityMap::tile_row), not one per cell. The window must lie in the
+// map's index range (as place_window() places it exactly).
+void summarize_window(const TraversabilityMap& map, std::int32_t min_ix, std::int32_t min_iy, int width_cells,
+                      std::span<CellSummary> out);
 
 // For publishing whole windows: clamping makes settled cells share the
 // log-odds of a bound, so remembering the last probability saves most of the

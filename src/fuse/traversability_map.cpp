@@ -177,12 +177,15 @@ void TraversabilityMap::integrate(const FrameLabels& labels) {
   }
 }
 
-const MapCell* TraversabilityMap::find(std::int32_t ix, std::int32_t iy) const {
+const MapCell* TraversabilityMap::tile_row(std::int32_t ix, std::int32_t iy) const {
   const std::int64_t t = find_tile(ix >> kTileShift, iy >> kTileShift);
   if (t < 0) return nullptr;
-  const MapCell& cell =
-      tiles_[static_cast<std::size_t>(t)].cells[((iy & (kTileCells - 1)) << kTileShift) | (ix & (kTileCells - 1))];
-  return cell.observations > 0 ? &cell : nullptr;
+  return &tiles_[static_cast<std::size_t>(t)].cells[((iy & (kTileCells - 1)) << kTileShift) | (ix & (kTileCells - 1))];
+}
+
+const MapCell* TraversabilityMap::find(std::int32_t ix, std::int32_t iy) const {
+  const MapCell* cell = tile_row(ix, iy);
+  return cell != nullptr && cell->observations > 0 ? cell : nullptr;
 }
 
 float TraversabilityMap::published_log_odds(const MapCell& cell) const {

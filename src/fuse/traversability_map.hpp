@@ -94,6 +94,12 @@ class TraversabilityMap {
   void update(std::int32_t ix, std::int32_t iy, Traversability label, double range_m, float height_m);
 
   [[nodiscard]] const MapCell* find(std::int32_t ix, std::int32_t iy) const;
+  // Cell (ix, iy) and the cells after it in x up to its tile's edge,
+  // kTileCells - (ix mod kTileCells) of them, consecutive in memory; nullptr
+  // when their tile was never touched. Unlike find(), a cell never observed
+  // is returned too (observations == 0, which find() calls nullptr): for
+  // walking a window with one tile look-up per run instead of one per cell.
+  [[nodiscard]] const MapCell* tile_row(std::int32_t ix, std::int32_t iy) const;
   [[nodiscard]] CellState state(std::int32_t ix, std::int32_t iy) const;
   [[nodiscard]] CellState state_of(const MapCell* cell) const;
   [[nodiscard]] static double probability(float log_odds);

@@ -96,7 +96,8 @@ ShmMapWriter::ShmMapWriter(const ShmWriterConfig& config)
                                 std::to_string(width_cells_) + " x " + std::to_string(height_cells_));
   }
   size_bytes_ = travd_shm_total_size(static_cast<std::uint32_t>(width_cells_), static_cast<std::uint32_t>(height_cells_));
-  staging_.assign(static_cast<std::size_t>(width_cells_) * static_cast<std::size_t>(height_cells_), 0);
+  summaries_.assign(static_cast<std::size_t>(width_cells_) * static_cast<std::size_t>(height_cells_), CellSummary{});
+  staging_.assign(summaries_.size(), 0);
 
   // A segment left by an earlier daemon is replaced, never resized in place:
   // shrinking a segment that a reader maps would kill the reader with SIGBUS.
@@ -230,15 +231,10 @@ void ShmMapWriter::publish(const TraversabilityMap& map, double centre_x_m, doub
   // 256 x 256) instead of the map look-ups (milliseconds): readers rarely
   // have to retry.
   std::uint32_t counts[4] = {0, 0, 0, 0};
-  std::size_t index = 0;
-  CellSummarizer summarize;
-  for (std::int32_t row = 0; row < height_cells_; ++row) {
-    const std::int32_t iy = origin_iy + row;
-    for (std::int32_t column = 0; column < width_cells_; ++column, ++index) {
-      const CellSummary summary = summarize(map, map.find(origin_ix + column, iy));
-      ++counts[static_cast<std::size_t>(summary.state)];
-      staging_[index] = pack_cell(summary);
-    }
+  summarize_window(map, origin_ix, origin_iy, width_cells_, summaries_);
+  for (std::size_t i = 0; i < summaries_.size(); ++i) {
+    ++counts[static_cast<std::size_t>(summaries_[i].state)];
+    staging_[i] = pack_cell(summaries_[i]);
   }
   header.count_unobserved = counts[TRAVD_SHM_STATE_UNOBSERVED];
   header.count_unknown = counts[TRAVD_SHM_STATE_UNKNOWN];

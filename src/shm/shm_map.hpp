@@ -48,6 +48,7 @@
 #include <vector>
 #include <sys/types.h>
 
+#include "fuse/cell_summary.hpp"
 #include "fuse/traversability_map.hpp"
 
 namespace travd {
@@ -118,7 +119,8 @@ class ShmMapWriter {
   std::uint32_t sequence_ = 0;  // the seqlock word; only this writer changes it
   std::uint64_t map_sequence_ = 0;
   std::uint32_t last_degraded_bits_ = 0;
-  std::vector<std::uint32_t> staging_;  // one window of packed cells, sized once
+  std::vector<CellSummary> summaries_;  // one window of cells, sized once
+  std::vector<std::uint32_t> staging_;  // the same window packed
 };
 
 }  // namespace travd

@@ -111,6 +111,7 @@ MapDatagramEncoder::MapDatagramEncoder(std::uint16_t width_cells, std::uint16_t 
   }
   storage_.assign(chunks * kMaxDatagramBytes, 0);
   const std::size_t cells = static_cast<std::size_t>(width_cells) * height_cells;
+  window_.assign(cells, CellSummary{});
   datagram_sizes_.resize(chunks);
   for (std::size_t k = 0; k < chunks; ++k) {
     const std::size_t count = std::min(kCellsPerDatagram, cells - k * kCellsPerDatagram);
@@ -143,7 +144,7 @@ void MapDatagramEncoder::encode(const TraversabilityMap& map, const Update& upda
   header.stream_id = stream_id_;
   header.pose_state = update.pose_state;
 
-  CellSummarizer summarize;
+  summarize_window(map, window.min_ix, window.min_iy, width_cells_, window_);
   for (std::size_t chunk = 0; chunk < datagram_sizes_.size(); ++chunk) {
     std::uint8_t* out = storage_.data() + chunk * kMaxDatagramBytes;
     const std::size_t first = chunk * kCellsPerDatagram;
@@ -155,15 +156,7 @@ void MapDatagramEncoder::encode(const TraversabilityMap& map, const Update& upda
     write_header(header, std::span<std::uint8_t, kHeaderBytes>(out, kHeaderBytes));
 
     std::uint8_t* cell_out = out + kHeaderBytes;
-    auto column = static_cast<std::int32_t>(first % width_cells_);
-    auto row = static_cast<std::int32_t>(first / width_cells_);
-    for (std::size_t i = 0; i < count; ++i, cell_out += kCellBytes) {
-      write_cell(summarize(map, map.find(window.min_ix + column, window.min_iy + row)), cell_out);
-      if (++column == width_cells_) {
-        column = 0;
-        ++row;
-      }
-    }
+    for (std::size_t i = 0; i < count; ++i, cell_out += kCellBytes) write_cell(window_[first + i], cell_out);
     store_le32(out + TRAVD_UDP_CRC32_OFFSET, datagram_crc({out, datagram_sizes_[chunk]}));
   }
 }

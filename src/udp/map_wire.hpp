@@ -103,6 +103,7 @@ class MapDatagramEncoder {
   std::uint16_t height_cells_;
   std::uint32_t stream_id_;
   std::vector<std::uint8_t> storage_;  // datagram k at k * kMaxDatagramBytes
+  std::vector<CellSummary> window_;    // the window's cells, row-major, sized once
   std::vector<std::size_t> datagram_sizes_;
 };
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "fuse/cell_summary.hpp"
@@ -116,5 +117,40 @@ TEST_CASE("CellSummarizer equals summarize_cell over runs of equal and changing 
     CHECK(summary == travd::summarize_cell(map, &cells[i]));
     CHECK(summary.p_non_traversable_255 == expected_p255[i]);
     CHECK(summarize(map, nullptr) == CellSummary{});  // interleaved gaps do not disturb the memo
+  }
+}
+
+TEST_CASE("summarize_window equals summarize_cell of every cell, across tiles and gaps", "[fuse][cell_summary]") {
+  // Observed cells scattered over tiles on both sides of index 0, so windows
+  // start and end inside tiles, cross tile edges, and hold cells of touched
+  // tiles never observed as well as tiles never touched.
+  TraversabilityMap map(travd::FuseConfig{}, 0.04);
+  std::mt19937 random(7);
+  std::uniform_int_distribution<std::int32_t> index(-150, 150);
+  std::uniform_real_distribution<double> range_m(0.5, 4.0);
+  std::uniform_real_distribution<float> height_m(-0.3f, 0.3f);
+  for (int i = 0; i < 3000; ++i) {
+    const auto label = (i % 3 == 0) ? travd::Traversability::kNonTraversable : travd::Traversability::kTraversable;
+    map.update(index(random) / 2, index(random), label, range_m(random), height_m(random));
+  }
+  struct Window {
+    std::int32_t min_ix, min_iy;
+    int width, height;
+  };
+  for (const Window w : {Window{-100, -90, 150, 7}, Window{-64, 0, 64, 3}, Window{5, -200, 200, 130},
+                         Window{1000, 1000, 17, 2}, Window{-1, -1, 1, 1}}) {
+    CAPTURE(w.min_ix, w.min_iy, w.width, w.height);
+    std::vector<CellSummary> out(static_cast<std::size_t>(w.width * w.height));
+    travd::summarize_window(map, w.min_ix, w.min_iy, w.width, out);
+    int observed = 0, differ = 0;
+    for (int row = 0; row < w.height; ++row) {
+      for (int column = 0; column < w.width; ++column) {
+        const MapCell* cell = map.find(w.min_ix + column, w.min_iy + row);
+        observed += cell != nullptr ? 1 : 0;
+        differ += out[static_cast<std::size_t>(row * w.width + column)] == travd::summarize_cell(map, cell) ? 0 : 1;
+      }
+    }
+    CHECK(differ == 0);
+    if (w.min_ix < 100 && w.width * w.height >= 64) CHECK(observed > 0);  // the large ones over the updated area
   }
 }
