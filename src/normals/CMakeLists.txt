@@ -1,4 +1,4 @@
-travd_stage(normals SOURCES normals.cpp normals_avx2.cpp normals_avx512vl.cpp DEPS travd_core)
+travd_stage(normals SOURCES normals.cpp normals_scalar.cpp normals_avx2.cpp normals_avx512vl.cpp DEPS travd_core)
 # Only the kernel TU is built for AVX2; the rest runs on any x86-64 and the
 # kernel is chosen at run time, so the daemon still starts on an older CPU.
 set_source_files_properties(normals_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

@@ -115,6 +115,8 @@ struct KernelFrame {
   float* normals = nullptr;
 };
 
+// The scalar reference, defined in normals_scalar.cpp; any CPU, any width.
+void compute_normals_scalar(const KernelView& view, const KernelFrame& frame);
 // Defined in normals_avx2.cpp; call only when the CPU has AVX2 and FMA and
 // width_px >= 8.
 void compute_normals_avx2(const KernelView& view, const KernelFrame& frame);
