@@ -2,7 +2,7 @@
 // structures": here four doubles, since the sums must stay exact).
 //
 // Same steps and the same validity decisions as the scalar kernel in
-// normals.cpp (see normals_kernel.hpp); what differs is only how the work is
+// normals_scalar.cpp (see normals_kernel.hpp); what differs is only how the work is
 // laid out:
 //   - integral rows are built 4 pixels at a time: the point channels are formed
 //     side by side, transposed into one [x y z n][xx xy xz yy][yz zz e 0]

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 
+#include "core/inline_hints.hpp"
 #include "normals/normals_kernel.hpp"
 
 namespace travd::normals_detail {
@@ -22,10 +23,8 @@ namespace {
 
 using Index = std::ptrdiff_t;
 
-// GCC does not inline every helper on its own at -O2 (a Sym3 returned through
-// the stack cost 10 % of the frame); these are all meant to dissolve.
-#define TRAVD_INLINE [[gnu::always_inline]] inline
-#define TRAVD_LAMBDA_INLINE __attribute__((always_inline))
+// GCC does not inline every helper on its own at -O2 (core/inline_hints.hpp);
+// these are all meant to dissolve.
 
 TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
 TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }

@@ -1,12 +1,13 @@
 // Internal to the normals stage: the plain-data view of an estimator that the
-// scalar kernel (normals.cpp) and the AVX2 kernel (normals_avx2.cpp) share.
+// scalar kernel (normals_scalar.cpp) and the AVX2 kernel (normals_avx2.cpp) share.
 //
 // Why plain data: normals_avx2.cpp is compiled with -mavx2 -mfma. Any inline
 // function or template it instantiates (Eigen, std::vector, std::min...) is a
 // weak symbol the linker may pick for the baseline translation units too, which
 // would put AVX2 instructions on the path of a CPU without them. So this header
-// holds only PODs, constants and one function declaration, and the AVX2 TU
-// includes nothing but <immintrin.h>, <cstddef> and this.
+// holds only PODs, constants and function declarations, and the AVX2 TU
+// includes nothing but <immintrin.h>, <cstddef>, this and core/inline_hints.hpp
+// (macros only).
 //
 // Both kernels must produce bit-identical points, quantised coordinates, edge
 // flags and validity masks; every quantity that decides validity is therefore
