@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdint>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "grid/sparse_grid.hpp"
+#include "label/drop_edges_screen.hpp"
 
 namespace travd {
 namespace {
@@ -28,7 +31,7 @@ void keep_one_per_column(std::vector<ColumnEntry>& entries, Preference preferred
 
 void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
                      double jump_m_at_1m, std::vector<DropEdge>& out, std::vector<TruncatedColumn>* shadows,
-                     double shadow_max_range_m) {
+                     double shadow_max_range_m, DropScanPath path) {
   out.clear();
   const int w = image.width_px, h = image.height_px;
   const Eigen::Matrix3f r = camera_to_map.rotation().cast<float>();
@@ -58,7 +61,7 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   };
   auto within_range = [&](std::size_t i) { return image.points_m[i].z() < shadow_range; };
   // Called only for pairs whose far pixel lies beyond the jump threshold: a
-  // call on the rare path, so the per-pixel check below stays inline (left to
+  // call on the rare path, so the per-pair check below stays inline (left to
   // itself GCC 12 moved the whole check out of the loop once this grew, +1 ms
   // a 640x480 frame; `travd bench` on fr1_xyz, 2026-12-18).
   // inner: the pair lies inside the image's border (shadows come from such
@@ -88,32 +91,63 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
     e.low_z_m = far_map.z();
     out.push_back(e);
   };
+  // The pair (i, i + step); NaN compares false: pairs with an invalid pixel
+  // drop out of the jump tests.
+  auto check_pair = [&](std::size_t i, std::size_t step, bool inner) __attribute__((always_inline)) {
+    const float z = image.points_m[i].z();
+    const std::size_t other = i + step;
+    const float zo = image.points_m[other].z();
+    if (zo - z > jump * z * z) {
+      test_pair(i, other, inner);
+    } else if (z - zo > jump * zo * zo) {
+      test_pair(other, i, inner);
+    } else if (shadows != nullptr && inner && std::isnan(z) != std::isnan(zo)) {
+      // One side returned nothing, and the pixel beyond it neither: a
+      // shadow, not a lone dropout. (Interior pairs: both exist.)
+      const bool near_is_i = std::isnan(zo);
+      const std::size_t near_i = near_is_i ? i : other;
+      const std::size_t beyond = near_is_i ? other + step : i - step;
+      if (std::isnan(image.points_m[beyond].z()) && within_range(near_i)) {
+        add_shadow_column(r * image.points_m[near_i] + t);
+      }
+    }
+  };
+  // The per-pair test below runs only where the screen (drop_edges_screen.hpp)
+  // flags a pair, in the same order as over every pair: the same output.
+  const bool screened = path == DropScanPath::kScreened && jump >= 0.0f;
+  const auto* z_all = reinterpret_cast<const float*>(image.points_m.data()) + 2;
+  std::array<std::uint8_t, drop_screen::kChunk> flags;
   for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const bool inner = u > 0 && v > 0 && u + 2 < w && v + 2 < h;
-      const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u);
-      const float z = image.points_m[i].z();
-      // NaN compares false: pairs with an invalid pixel drop out here.
-      auto check = [&](std::size_t step) __attribute__((always_inline)) {
-        const std::size_t other = i + step;
-        const float zo = image.points_m[other].z();
-        if (zo - z > jump * z * z) {
-          test_pair(i, other, inner);
-        } else if (z - zo > jump * zo * zo) {
-          test_pair(other, i, inner);
-        } else if (shadows != nullptr && inner && std::isnan(z) != std::isnan(zo)) {
-          // One side returned nothing, and the pixel beyond it neither: a
-          // shadow, not a lone dropout. (Interior pairs: both exist.)
-          const bool near_is_i = std::isnan(zo);
-          const std::size_t near_i = near_is_i ? i : other;
-          const std::size_t beyond = near_is_i ? other + step : i - step;
-          if (std::isnan(image.points_m[beyond].z()) && within_range(near_i)) {
-            add_shadow_column(r * image.points_m[near_i] + t);
-          }
+    const bool has_below = v + 1 < h;
+    for (int u0 = 0; u0 < w; u0 += static_cast<int>(drop_screen::kChunk)) {
+      const auto n = static_cast<std::size_t>(std::min<int>(static_cast<int>(drop_screen::kChunk), w - u0));
+      const std::size_t row_start = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u0);
+      // Pairs (u, u + 1) exist up to u = w - 2: the last pixel of the row has none.
+      const std::size_t n_right = u0 + static_cast<int>(n) < w ? n : n - 1;
+      if (screened) {
+        drop_screen::flag_pairs(z_all + 3 * row_start, n, n_right, has_below ? static_cast<std::size_t>(w) : 0,
+                                jump, flags.data());
+      } else {
+        for (std::size_t k = 0; k < n; ++k) {
+          flags[k] = static_cast<std::uint8_t>((k < n_right ? drop_screen::kRight : 0) |
+                                               (has_below ? drop_screen::kBelow : 0));
         }
-      };
-      if (u + 1 < w) check(1);
-      if (v + 1 < h) check(static_cast<std::size_t>(w));
+      }
+      for (std::size_t k = 0; k < n; k += 8) {
+        std::uint64_t word = 0;
+        std::memcpy(&word, flags.data() + k, std::min<std::size_t>(8, n - k));
+        while (word != 0) {
+          const auto byte = static_cast<unsigned>(std::countr_zero(word)) / 8;
+          word &= ~(std::uint64_t{0xff} << (8 * byte));
+          const std::size_t kk = k + byte;
+          const std::uint8_t f = flags[kk];
+          const int u = u0 + static_cast<int>(kk);
+          const bool inner = u > 0 && v > 0 && u + 2 < w && v + 2 < h;
+          const std::size_t i = row_start + kk;
+          if (f & drop_screen::kRight) check_pair(i, 1, inner);
+          if (f & drop_screen::kBelow) check_pair(i, static_cast<std::size_t>(w), inner);
+        }
+      }
     }
   }
   // The lowest far side of a column is its worst case.

@@ -17,6 +17,7 @@
 // pixel count); duplicates are merged per column.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "core/types.hpp"
@@ -42,6 +43,12 @@ struct TruncatedColumn {
   bool seen_whole = false;
 };
 
+// How find_drop_edges() visits the pixel pairs; both give the same output
+// (tests/label/test_drop_edges.cpp). kScreened: a branch-free screen flags
+// the pairs the test could act on (label/drop_edges_screen.hpp), the default;
+// kEveryPair: the test on every pair, the reference.
+enum class DropScanPath : std::uint8_t { kScreened, kEveryPair };
+
 // jump_m_at_1m: depth discontinuity threshold, times z^2 (as NormalsConfig).
 //
 // Shadow edges (when shadows is given), found in the same pass, the other
@@ -59,7 +66,7 @@ struct TruncatedColumn {
 // deduplicated (a border entry wins); call find_truncated_columns() first.
 void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m, double max_step_m,
                      double jump_m_at_1m, std::vector<DropEdge>& out, std::vector<TruncatedColumn>* shadows = nullptr,
-                     double shadow_max_range_m = 0.0);
+                     double shadow_max_range_m = 0.0, DropScanPath path = DropScanPath::kScreened);
 
 // Columns of the image's border pixels, deduplicated.
 void find_truncated_columns(const NormalImage& image, const CameraToMap& camera_to_map, double cell_m,
