@@ -2,7 +2,8 @@
 # ab_bench.sh OLD_TRAVD NEW_TRAVD [ROUNDS] [SEQ_DIR]: before / after of an
 # optimisation in one run. `travd bench` of both binaries, alternated, on 8
 # frames spread over the sequence, ROUNDS times (default 3), pinned to core 1;
-# prints the median over all runs of every field of the bench line.
+# prints the median over all runs of every field of the bench line (AB_CPU:
+# another core).
 # SEQ_DIR: TUM fr1_xyz (the default: real Kinect frames) or a sequence written
 # by travd-sim, e.g. the catacomb drive of bench/daemon_latency.sh:
 #   travd-sim --scene catacomb --width 640 --height 480 --frames 150 --out DIR
@@ -27,7 +28,7 @@ for ((r = 0; r < rounds; r++)); do
   for f in "${frames[@]}"; do
     for which in old new; do
       bin=$old; [[ $which == new ]] && bin=$new
-      taskset -c 1 "$bin" bench "$fr1/$f" --gravity "$gravity" --intrinsics "$intrinsics" --repeat 9 \
+      taskset -c "${AB_CPU:-1}" "$bin" bench "$fr1/$f" --gravity "$gravity" --intrinsics "$intrinsics" --repeat 9 \
         | grep '^bench: ' >>"$out/$which"
     done
   done

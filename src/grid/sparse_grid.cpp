@@ -62,8 +62,7 @@ std::int64_t SparseGrid::find_column(std::int32_t ix, std::int32_t iy) const {
 std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz) {
   const std::uint64_t stored = key + 1;
   const std::size_t mask = slot_key_.size() - 1;
-  // Fibonacci hashing spreads the clustered keys of neighbouring cells.
-  std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+  std::size_t s = slot_of(key);
   for (;; s = (s + 1) & mask) {
     if (slot_key_[s] == stored) return slot_cell_[s];
     if (slot_key_[s] == 0) break;
@@ -76,7 +75,7 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
     resize_table(slot_key_.size() * 2);
     for (std::size_t c = 0; c < keys.size(); ++c) {
       const std::size_t m = slot_key_.size() - 1;
-      std::size_t t = static_cast<std::size_t>((keys[c] * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+      std::size_t t = slot_of(keys[c]);
       while (slot_key_[t] != 0) t = (t + 1) & m;
       slot_key_[t] = keys[c] + 1;
       slot_cell_[t] = static_cast<std::uint32_t>(c);
@@ -113,7 +112,7 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
     const std::size_t mask = slot_key_.size() - 1;
     for (const Accumulator& a : accumulators_) {
       const std::uint64_t key = gd::pack_cell_key(a.ix, a.iy, a.iz);
-      std::size_t s = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+      std::size_t s = slot_of(key);
       while (slot_key_[s] != key + 1) s = (s + 1) & mask;
       slot_key_[s] = 0;
     }

@@ -122,6 +122,10 @@ class SparseGrid {
   std::uint32_t find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz);
   std::uint32_t enter_run(std::uint64_t key, std::uint64_t left_key, std::uint32_t left_cell);
   void resize_table(std::size_t slots);
+  // Home slot of a key: Fibonacci hashing spreads the clustered keys of neighbouring cells.
+  [[nodiscard]] std::size_t slot_of(std::uint64_t key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
+  }
 
   double cell_m_;
   float inv_cell_;
