@@ -5,8 +5,8 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 
+#include "core/cpu_features.hpp"
 #include "grid/sparse_grid.hpp"
 #include "label/drop_edges_screen.hpp"
 
@@ -114,9 +114,10 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   };
   // The per-pair test below runs only where the screen (drop_edges_screen.hpp)
   // flags a pair, in the same order as over every pair: the same output.
-  const bool screened = path == DropScanPath::kScreened && jump >= 0.0f;
+  const bool screened = path != DropScanPath::kEveryPair && jump >= 0.0f;
+  const bool simd = path == DropScanPath::kScreened && cpu_has_avx2_fma();
   const auto* z_all = reinterpret_cast<const float*>(image.points_m.data()) + 2;
-  std::array<std::uint8_t, drop_screen::kChunk> flags;
+  drop_screen::PairBits bits;
   for (int v = 0; v < h; ++v) {
     const bool has_below = v + 1 < h;
     for (int u0 = 0; u0 < w; u0 += static_cast<int>(drop_screen::kChunk)) {
@@ -124,28 +125,31 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
       const std::size_t row_start = static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u0);
       // Pairs (u, u + 1) exist up to u = w - 2: the last pixel of the row has none.
       const std::size_t n_right = u0 + static_cast<int>(n) < w ? n : n - 1;
+      const std::size_t below = has_below ? static_cast<std::size_t>(w) : 0;
       if (screened) {
-        drop_screen::flag_pairs(z_all + 3 * row_start, n, n_right, has_below ? static_cast<std::size_t>(w) : 0,
-                                jump, flags.data());
+        std::size_t right_done = 0, below_done = 0;
+        if (simd) {
+          drop_screen::flag_pairs_avx2(z_all + 3 * row_start, n, n_right, below, jump, bits, right_done, below_done);
+        } else {
+          bits = drop_screen::PairBits{};
+        }
+        drop_screen::flag_pairs_scalar(z_all + 3 * row_start, n, n_right, below, jump, bits, right_done, below_done);
       } else {
+        bits = drop_screen::PairBits{};
         for (std::size_t k = 0; k < n; ++k) {
-          flags[k] = static_cast<std::uint8_t>((k < n_right ? drop_screen::kRight : 0) |
-                                               (has_below ? drop_screen::kBelow : 0));
+          bits.right[k / 64] |= std::uint64_t{k < n_right} << (k % 64);
+          bits.below[k / 64] |= std::uint64_t{has_below} << (k % 64);
         }
       }
-      for (std::size_t k = 0; k < n; k += 8) {
-        std::uint64_t word = 0;
-        std::memcpy(&word, flags.data() + k, std::min<std::size_t>(8, n - k));
-        while (word != 0) {
-          const auto byte = static_cast<unsigned>(std::countr_zero(word)) / 8;
-          word &= ~(std::uint64_t{0xff} << (8 * byte));
-          const std::size_t kk = k + byte;
-          const std::uint8_t f = flags[kk];
-          const int u = u0 + static_cast<int>(kk);
+      for (std::size_t word = 0; word < (n + 63) / 64; ++word) {
+        for (std::uint64_t any = bits.right[word] | bits.below[word]; any != 0; any &= any - 1) {
+          const auto b = static_cast<unsigned>(std::countr_zero(any));
+          const std::size_t k = 64 * word + b;
+          const int u = u0 + static_cast<int>(k);
           const bool inner = u > 0 && v > 0 && u + 2 < w && v + 2 < h;
-          const std::size_t i = row_start + kk;
-          if (f & drop_screen::kRight) check_pair(i, 1, inner);
-          if (f & drop_screen::kBelow) check_pair(i, static_cast<std::size_t>(w), inner);
+          const std::size_t i = row_start + k;
+          if ((bits.right[word] >> b) & 1u) check_pair(i, 1, inner);
+          if ((bits.below[word] >> b) & 1u) check_pair(i, static_cast<std::size_t>(w), inner);
         }
       }
     }

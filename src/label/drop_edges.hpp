@@ -43,11 +43,12 @@ struct TruncatedColumn {
   bool seen_whole = false;
 };
 
-// How find_drop_edges() visits the pixel pairs; both give the same output
+// How find_drop_edges() visits the pixel pairs; all give the same output
 // (tests/label/test_drop_edges.cpp). kScreened: a branch-free screen flags
-// the pairs the test could act on (label/drop_edges_screen.hpp), the default;
-// kEveryPair: the test on every pair, the reference.
-enum class DropScanPath : std::uint8_t { kScreened, kEveryPair };
+// the pairs the test could act on (label/drop_edges_screen.hpp; AVX2 when
+// the CPU has it), the default; kScreenedScalar: the screen's scalar
+// reference; kEveryPair: the test on every pair, the reference.
+enum class DropScanPath : std::uint8_t { kScreened, kScreenedScalar, kEveryPair };
 
 // jump_m_at_1m: depth discontinuity threshold, times z^2 (as NormalsConfig).
 //

@@ -1,6 +1,7 @@
-// find_drop_edges(): the screened pass (the default) gives exactly what the
-// per-pair test over every pair gives, and its screen flags every pair the
-// test could act on.
+// find_drop_edges(): the screened passes (AVX2, the default, and the scalar
+// screen) give exactly what the per-pair test over every pair gives, the
+// screen flags every pair the test could act on, and the AVX2 screen sets
+// the scalar reference's bits.
 
 #include <catch2/catch.hpp>
 
@@ -10,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "core/cpu_features.hpp"
 #include "label/drop_edges.hpp"
 #include "label/drop_edges_screen.hpp"
 
@@ -90,18 +92,22 @@ TEST_CASE("the screened drop-edge pass equals the test over every pair", "[label
     for (const float jump : {0.03f, 0.0f, 0.5f, -0.03f, kNan}) {
       const NormalImage image = random_image(rng, size[0], size[1], std::isnan(jump) ? 0.03f : jump);
       for (const bool with_shadows : {true, false}) {
-        std::vector<DropEdge> drops_ref, drops;
-        std::vector<TruncatedColumn> shadows_ref, shadows;
-        if (with_shadows) {
-          find_truncated_columns(image, camera_to_map, 0.04, shadows_ref);
-          shadows = shadows_ref;
-        }
+        std::vector<DropEdge> drops_ref;
+        std::vector<TruncatedColumn> shadows_ref;
+        if (with_shadows) find_truncated_columns(image, camera_to_map, 0.04, shadows_ref);
+        const std::vector<TruncatedColumn> border = shadows_ref;
         find_drop_edges(image, camera_to_map, 0.04, 0.10, jump, drops_ref, with_shadows ? &shadows_ref : nullptr,
                         3.0, DropScanPath::kEveryPair);
-        find_drop_edges(image, camera_to_map, 0.04, 0.10, jump, drops, with_shadows ? &shadows : nullptr, 3.0);
-        INFO("image " << size[0] << "x" << size[1] << ", jump " << jump << ", shadows " << with_shadows);
-        CHECK(same(drops_ref, drops));
-        CHECK(same(shadows_ref, shadows));
+        for (const DropScanPath path : {DropScanPath::kScreened, DropScanPath::kScreenedScalar}) {
+          std::vector<DropEdge> drops;
+          std::vector<TruncatedColumn> shadows = border;
+          find_drop_edges(image, camera_to_map, 0.04, 0.10, jump, drops, with_shadows ? &shadows : nullptr, 3.0,
+                          path);
+          INFO("image " << size[0] << "x" << size[1] << ", jump " << jump << ", shadows " << with_shadows
+                        << ", path " << static_cast<int>(path));
+          CHECK(same(drops_ref, drops));
+          CHECK(same(shadows_ref, shadows));
+        }
         drops_seen += drops_ref.size();
         shadows_seen += shadows_ref.size();
       }
@@ -131,6 +137,37 @@ TEST_CASE("the drop-edge screen flags every pair the per-pair test acts on", "[l
   CHECK(drop_screen::candidate(kNan, 1.0f, s));
   CHECK_FALSE(drop_screen::candidate(kNan, kNan, s));
   CHECK_FALSE(drop_screen::candidate(2.0f, 2.001f, s));
+}
+
+TEST_CASE("the AVX2 drop-edge screen sets exactly the scalar screen's bits", "[label][drop][screen]") {
+  if (!cpu_has_avx2_fma()) {
+    WARN("no AVX2 on this CPU: the AVX2 screen is not run (nor compared)");
+    return;
+  }
+  std::mt19937 rng(11);
+  for (const float jump : {0.03f, 0.0f, 1e-30f, 3e38f}) {
+    // One row with and one without a row below, every chunk length and end.
+    const NormalImage image = random_image(rng, static_cast<int>(drop_screen::kChunk) + 9, 2, 0.03f);
+    const auto* z = reinterpret_cast<const float*>(image.points_m.data()) + 2;
+    for (std::size_t n = 1; n <= drop_screen::kChunk; ++n) {
+      for (const std::size_t n_right : {n, n - 1}) {
+        for (const std::size_t below : {std::size_t{0}, static_cast<std::size_t>(image.width_px)}) {
+          drop_screen::PairBits simd{}, scalar{};
+          std::size_t right_done = 0, below_done = 0;
+          drop_screen::flag_pairs_avx2(z, n, n_right, below, jump, simd, right_done, below_done);
+          drop_screen::flag_pairs_scalar(z, n, n_right, below, jump, simd, right_done, below_done);
+          drop_screen::flag_pairs_scalar(z, n, n_right, below, jump, scalar);
+          INFO("n " << n << ", n_right " << n_right << ", below " << below << ", jump " << jump);
+          REQUIRE(right_done <= n_right);
+          REQUIRE(below_done <= n);
+          for (std::size_t w = 0; w < drop_screen::kChunk / 64; ++w) {
+            REQUIRE(simd.right[w] == scalar.right[w]);
+            REQUIRE(simd.below[w] == scalar.below[w]);
+          }
+        }
+      }
+    }
+  }
 }
 
 }  // namespace travd
