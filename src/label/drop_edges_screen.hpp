@@ -2,7 +2,7 @@
 // time, the few pixel pairs its per-pair test has anything to do for.
 //
 // Why: the test (drop_edges.cpp) looks at every horizontal and vertical pair
-// of a 640x480 image, 600 k pairs, and acts on a few per cent: a depth jump
+// of a 640x480 image, 600 k pairs, and acts on few of them: a depth jump
 // either way, or (for shadows) exactly one side without a return. Its
 // branches per pair cost more than the pass's memory; the screen is
 // branch-free over the z values and the test then runs only on the flagged
