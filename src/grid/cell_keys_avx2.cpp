@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/inline_hints.hpp"
 #include "grid/cell_keys.hpp"
 
 namespace travd::grid_detail {
@@ -44,19 +45,19 @@ struct Constants {
 };
 
 // Row a of R q + t, associated as cell_keys.hpp says.
-inline __attribute__((always_inline)) __m256 transform_row(const Constants& c, int a, const Lanes& p) {
+TRAVD_INLINE __m256 transform_row(const Constants& c, int a, const Lanes& p) {
   const __m256 yz = _mm256_add_ps(_mm256_mul_ps(c.r[a][1], p.y), _mm256_mul_ps(c.r[a][2], p.z));
   return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(c.r[a][0], p.x), yz), c.t[a]);
 }
 
 // floor(s) + kIndexBias; exact in the lanes that pass the range test (|s| < 2^20).
-inline __attribute__((always_inline)) __m256i biased_index(__m256 s) {
+TRAVD_INLINE __m256i biased_index(__m256 s) {
   return _mm256_add_epi32(_mm256_cvttps_epi32(_mm256_floor_ps(s)), _mm256_set1_epi32(kIndexBias));
 }
 
 // Keys of eight points; returns the has-cell bits (lane i = bit i) and sets
 // *normal_bits to the normal-finite bits.
-inline __attribute__((always_inline)) unsigned keys8(bool transform, const Constants& c, const float* points,
+TRAVD_INLINE unsigned keys8(bool transform, const Constants& c, const float* points,
                                                      const float* normals, std::uint64_t* keys, unsigned* normal_bits) {
   const Lanes p = load_xyz8(points);
   const Lanes q = transform ? Lanes{transform_row(c, 0, p), transform_row(c, 1, p), transform_row(c, 2, p)} : p;

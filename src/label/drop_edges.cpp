@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "core/cpu_features.hpp"
+#include "core/inline_hints.hpp"
 #include "grid/sparse_grid.hpp"
 #include "label/drop_edges_screen.hpp"
 
@@ -66,7 +67,7 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   // a 640x480 frame; `travd bench` on fr1_xyz, 2026-12-18).
   // inner: the pair lies inside the image's border (shadows come from such
   // pairs only: a border pixel's column is find_truncated_columns()'s).
-  auto test_pair = [&](std::size_t near_i, std::size_t far_i, bool inner) __attribute__((noinline)) {
+  auto test_pair = [&](std::size_t near_i, std::size_t far_i, bool inner) TRAVD_LAMBDA_NOINLINE {
     const Eigen::Vector3f& pn = image.points_m[near_i];
     const Eigen::Vector3f& pf = image.points_m[far_i];
     const Eigen::Vector3f near_map = r * pn + t;
@@ -93,7 +94,7 @@ void find_drop_edges(const NormalImage& image, const CameraToMap& camera_to_map,
   };
   // The pair (i, i + step); NaN compares false: pairs with an invalid pixel
   // drop out of the jump tests.
-  auto check_pair = [&](std::size_t i, std::size_t step, bool inner) __attribute__((always_inline)) {
+  auto check_pair = [&](std::size_t i, std::size_t step, bool inner) TRAVD_LAMBDA_INLINE {
     const float z = image.points_m[i].z();
     const std::size_t other = i + step;
     const float zo = image.points_m[other].z();

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/inline_hints.hpp"
 #include "label/drop_edges_screen.hpp"
 
 namespace travd::drop_screen {
@@ -17,7 +18,7 @@ namespace {
 
 // z of eight packed xyz triples starting at triple p (z = p[2], p[5], ...):
 // each 128-bit half of three loads holds four triples.
-inline __attribute__((always_inline)) __m256 load_z8(const float* p) {
+TRAVD_INLINE __m256 load_z8(const float* p) {
   const __m256 m03 = _mm256_loadu2_m128(p + 12, p);
   const __m256 m14 = _mm256_loadu2_m128(p + 16, p + 4);
   const __m256 m25 = _mm256_loadu2_m128(p + 20, p + 8);
@@ -26,7 +27,7 @@ inline __attribute__((always_inline)) __m256 load_z8(const float* p) {
   return _mm256_shuffle_ps(z01, z23, _MM_SHUFFLE(2, 0, 2, 0));
 }
 
-inline __attribute__((always_inline)) unsigned candidates8(__m256 z, __m256 zo, __m256 s) {
+TRAVD_INLINE unsigned candidates8(__m256 z, __m256 zo, __m256 s) {
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
   const __m256 lo = _mm256_min_ps(z, zo);
   const __m256 d = _mm256_and_ps(_mm256_sub_ps(zo, z), abs_mask);
