@@ -75,7 +75,17 @@ std::string valid_interface_name(const std::string& value) {
   return {};
 }
 
-std::string quoted(std::string_view text) { return "\"" + std::string(text) + "\""; }
+// Appended rather than "\"" + std::string(text) + "\"": GCC 12 at -O3 reports
+// a false -Wrestrict overlap in that form (its bug 105329), which -Werror turns
+// into a failed Release build.
+std::string quoted(std::string_view text) {
+  std::string out;
+  out.reserve(text.size() + 2);
+  out += '"';
+  out += text;
+  out += '"';
+  return out;
+}
 
 // What `travd run` needs beyond what every command needs: the offline
 // commands (replay, odometry) take their sequence on the command line, the
