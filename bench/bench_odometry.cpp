@@ -3,8 +3,10 @@
 // stage does, so only DepthOdometry::track() is timed. The frames are tracked
 // in recorded order (a fresh odometry every pass), so keyframe changes and
 // convergence are those of the real sequence. Skips when the data is absent.
-// The argument is odometry.normal_window_m in mm (0: the normals stage's
-// normals; else the odometry computes its own at the pixels it reads).
+// The arguments are odometry.normal_window_m in mm (0: the normals stage's
+// normals; else the odometry computes its own at the pixels it reads) and
+// odometry.normal_keep_stage_within_deg (90: own normals only where the
+// stage has none).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -53,6 +55,7 @@ void BM_OdometryTrackFr1Xyz(benchmark::State& state) {
   }
   travd::OdometryConfig config;
   config.normal_window_m = static_cast<double>(state.range(0)) / 1000.0;
+  config.normal_keep_stage_within_deg = static_cast<double>(state.range(1));
   travd::DepthOdometry odometry(config, r->intrinsics);
   std::size_t i = 0;
   int iterations = 0;
@@ -69,7 +72,13 @@ void BM_OdometryTrackFr1Xyz(benchmark::State& state) {
   }
   state.counters["gn_steps"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_OdometryTrackFr1Xyz)->Arg(0)->Arg(20)->Arg(30)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_OdometryTrackFr1Xyz)
+    ->Args({0, 0})
+    ->Args({20, 0})
+    ->Args({30, 0})
+    ->Args({20, 90})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 }  // namespace
 

@@ -268,6 +268,7 @@ const std::array kFields = {
     Field{TRAVD_CONFIG_KEY(odometry, normal_window_m), odometry_range::normal_window_m, "m", "metric window of the odometry's own normals (0: the normals stage's)"},
     Field{TRAVD_CONFIG_KEY(odometry, normal_max_half_window_px), odometry_range::normal_max_half_window_px, "px", "largest half window of the odometry's own normals"},
     Field{TRAVD_CONFIG_KEY(odometry, normal_jump_m_at_1m), odometry_range::normal_jump_m_at_1m, "m", "depth jump between the window's neighbouring taps, at 1 m (times z^2), that refuses a normal"},
+    Field{TRAVD_CONFIG_KEY(odometry, normal_keep_stage_within_deg), odometry_range::normal_keep_stage_within_deg, "deg", "own normals within this angle of the normals stage's take the stage's (0: own everywhere)"},
     Field{TRAVD_CONFIG_KEY(odometry, gravity_sigma_deg), odometry_range::gravity_sigma_deg, "deg", "sigma of the gravity tilt prior (<= 0: no prior)"},
     Field{TRAVD_CONFIG_KEY(odometry, min_information_eigenvalue), odometry_range::min_information_eigenvalue, "", "scaled information below which a direction is weak (degenerate view)"},
     Field{TRAVD_CONFIG_KEY(odometry, weak_rejoin_factor), odometry_range::weak_rejoin_factor, "", "a direction weak in the previous frame is ramped back in until this many times min_information_eigenvalue"},

@@ -31,7 +31,8 @@ DepthOdometry::DepthOdometry(const OdometryConfig& config, const Intrinsics& int
                              const CameraToMap& start_camera_to_map)
     : config_((validate(config), config)),
       limits_(AssociationLimits::from(config)),
-      normals_(intrinsics, config.normal_window_m, config.normal_jump_m_at_1m, config.normal_max_half_window_px),
+      normals_(intrinsics, config.normal_window_m, config.normal_jump_m_at_1m, config.normal_max_half_window_px,
+               config.normal_keep_stage_within_deg),
       model_(intrinsics, config.model_stride_px),
       motion_model_(config.velocity_window_frames) {
   samples_.reserve(intrinsics.width_px, intrinsics.height_px, config.finest_stride_px);

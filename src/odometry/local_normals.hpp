@@ -24,12 +24,22 @@
 //     nearer: the normals stage's discontinuity rule on the grid), or the
 //     points are nearly collinear.
 //
+// The per-pixel choice (keep_stage_within_deg > 0): the frame's own normal
+// at (u, v) (the normals stage's, a wider window) is taken where the two
+// agree within that angle: on a plane the wide window's is the less noisy.
+// At 90 deg or more the stage's is taken wherever it has one, and the own
+// normal fills only its gaps (the wide window spans a depth jump, the small
+// one not): then no integral images are built and each gap's window is
+// summed directly over the points image, the same rules, the same normal up
+// to rounding.
+//
 // Contract: pure; every buffer sized in the constructor, prepare() and at()
 // never allocate. enabled() is false for window_m == 0 (the odometry then
 // reads the normals stage's normals and prepare() does nothing). at() reads
 // the frame last prepared.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "core/types.hpp"
@@ -41,14 +51,17 @@ class LocalNormals {
   static constexpr double kMinValidFraction = 0.6;
 
   // max_half_window_px in [1, 16].
-  LocalNormals(const Intrinsics& intrinsics, double window_m, double jump_m_at_1m, int max_half_window_px = 16);
+  LocalNormals(const Intrinsics& intrinsics, double window_m, double jump_m_at_1m, int max_half_window_px = 16,
+               double keep_stage_within_deg = 0.0);
 
   [[nodiscard]] bool enabled() const { return half_window_numerator_ > 0.0; }
   // r for a point at depth z (m); needs enabled().
   [[nodiscard]] int half_window_px(float z) const;
   // Builds the integral images of frame (of the intrinsics' size, else
-  // std::invalid_argument); nothing when !enabled().
+  // std::invalid_argument); nothing when !enabled(). at() reads frame too
+  // (its normals; in the gaps-only mode its points): it must outlive the calls.
   void prepare(const NormalImage& frame);
+  void prepare(const NormalImage&& frame) = delete;
   // The normal at pixel (u, v) of the prepared frame (inside the image), or NaN.
   [[nodiscard]] Eigen::Vector3f at(int u, int v) const;
 
@@ -56,6 +69,16 @@ class LocalNormals {
   static constexpr int kChannels = 12;  // x y z n | xx xy xz yy | yz zz edges 0
   [[nodiscard]] std::size_t cell(int gu, int gv) const {
     return static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_) + static_cast<std::size_t>(gu);
+  }
+  // The depth of grid point (gu, gv) of the prepared frame, NaN for none.
+  [[nodiscard]] float grid_z(int gu, int gv) const;
+  // The window's sums (kChannels) from the integral images / summed directly
+  // (false: it holds an edge point).
+  void integral_sums(int c0, int c1, int r0, int r1, double* s) const;
+  [[nodiscard]] bool direct_sums(int c0, int c1, int r0, int r1, double* s) const;
+  [[nodiscard]] bool jumps(float a, float b) const {  // false when either has no depth (NaN)
+    const float m = a < b ? a : b;
+    return std::fabs(a - b) > jump_per_m2_ * (m * m);
   }
   [[nodiscard]] const double* entry(int gu, int gv) const {
     return integral_.data() + (static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_ + 1) +
@@ -67,6 +90,9 @@ class LocalNormals {
   double half_window_numerator_;  // 0.5 * window_m * fx
   double max_half_window_px_;
   float jump_per_m2_;
+  float keep_stage_cos_;  // > 1: never the stage's
+  bool gaps_only_;        // keep_stage_within_deg >= 90
+  const NormalImage* frame_ = nullptr;
   std::vector<Eigen::Vector3f> grid_points_;  // the even pixels' points (NaN: none)
   std::vector<unsigned char> edge_;           // per grid point
   std::vector<double> integral_;              // (grid_h + 1) x (grid_w + 1) entries

@@ -39,6 +39,7 @@ void validate(const OdometryConfig& c) {
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_window_m);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_jump_m_at_1m);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_max_half_window_px);
+  TRAVD_ODOMETRY_REQUIRE_IN_RANGE(normal_keep_stage_within_deg);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(gravity_sigma_deg);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(min_information_eigenvalue);
   TRAVD_ODOMETRY_REQUIRE_IN_RANGE(weak_rejoin_factor);

@@ -63,6 +63,12 @@ struct OdometryConfig {
   // times z^2 (z in m) mark a discontinuity: no normal there (the normals
   // stage's discontinuity_jump_m_at_1m rule).
   double normal_jump_m_at_1m = 0.03;
+  // Where an own normal lies within this angle of the normals stage's, the
+  // stage's is taken: on a plane its wider window is the less noisy (a
+  // floor's unobservable directions stay weak); where they differ by more,
+  // the wide window blends faces and the own one is taken. 0: the own
+  // everywhere.
+  double normal_keep_stage_within_deg = 0.0;
 
   // --- priors -----------------------------------------------------------
   // Gravity (when the input carries it): sigma of the camera's tilt prior
@@ -136,6 +142,7 @@ inline constexpr ValueRange converged_rotation_deg = closed_open(0.0, 1.0);
 inline constexpr ValueRange normal_window_m = closed(0.0, 0.2);
 inline constexpr ValueRange normal_jump_m_at_1m = open_closed(0.0, 1.0);
 inline constexpr ValueRange normal_max_half_window_px = closed(2, 16);
+inline constexpr ValueRange normal_keep_stage_within_deg = closed(0.0, 90.0);
 inline constexpr ValueRange gravity_sigma_deg = closed(-1.0, 90.0);
 inline constexpr ValueRange min_information_eigenvalue = closed_open(0.0, 1.0);
 inline constexpr ValueRange weak_rejoin_factor = closed(1.0, 100.0);

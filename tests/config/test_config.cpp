@@ -194,8 +194,8 @@ TEST_CASE("to_toml writes every key and reads back to the same values", "[config
   CHECK(travd::to_toml(back) == text);
   // Engine: 23 numeric keys (normals.evaluate_every_nth_row / _column the latest) plus the
   // two label switches and fuse.height_rules; daemon tables: 67 more (with [pose]'s three
-  // odometry plausibility limits); [odometry]: 27 (its own normals' three the latest).
-  CHECK(travd::config_keys().size() == 120);
+  // odometry plausibility limits); [odometry]: 28 (normal_keep_stage_within_deg the latest).
+  CHECK(travd::config_keys().size() == 121);
 }
 
 TEST_CASE("to_toml escapes every control character a string can hold, DEL included", "[config]") {

@@ -95,13 +95,18 @@ TEST_CASE("odometry: a floor-only view is degenerate and keeps the prior in the 
 TEST_CASE("odometry: a noisy floor-only view stays degenerate, with a margin", "[odometry]") {
   // Kinect noise spreads a little information into the floor's unobservable
   // directions, the more the noisier the normals: min_information_eigenvalue
-  // must stay well above it. The odometry's own normals (normal_window_m) do
-  // not pass this yet, which is one reason they are not the default: the
-  // third weak eigenvalue reaches 0.016 / 0.013 / 0.008 at 1.5 / 2 / 3 cm,
-  // 1.0e-3 / 6.4e-4 at 6 / 10 cm with r <= 6 px (docs/odometry.md); add a
-  // window here before making it a default.
+  // must stay well above it. The odometry's own normals everywhere
+  // (normal_window_m alone) do not pass this: the third weak eigenvalue
+  // reaches 0.016 / 0.013 / 0.008 at 1.5 / 2 / 3 cm (docs/odometry.md). Own
+  // normals only where the normals stage has none
+  // (normal_keep_stage_within_deg 90) leave a floor's normals the stage's.
+  OdometryConfig config;
+  const bool own_in_gaps = GENERATE(false, true);
+  if (own_in_gaps) {
+    config.normal_window_m = 0.02;
+    config.normal_keep_stage_within_deg = 90.0;
+  }
   travd::test::OdometryRig rig(travd::test::floor_scene(), 640, 480, true);
-  const OdometryConfig config;
   const CameraToMap a = camera_pose(0.0, 0.0, 0.55, 30.0, 20.0);
   DepthOdometry odometry(config, rig.intrinsics(), a);
   (void)odometry.track(rig.render(a, 1), at_time(0.0));
@@ -109,12 +114,13 @@ TEST_CASE("odometry: a noisy floor-only view stays degenerate, with a margin", "
   for (int f = 1; f <= 20; ++f) {
     const CameraToMap b = camera_pose(0.01 * f, 0.0, 0.55, 30.0 + 0.2 * f, 20.0);
     const OdometryResult r = odometry.track(rig.render(b, static_cast<std::uint64_t>(f + 1)), at_time(f / 30.0));
-    INFO("frame " << f << " status " << to_string(r.status) << " eigenvalues " << r.eigenvalues.transpose());
+    INFO("own normals in the gaps " << own_in_gaps << " frame " << f << " status " << to_string(r.status)
+                                    << " eigenvalues " << r.eigenvalues.transpose());
     CHECK(r.status == OdometryStatus::kDegenerate);
     CHECK(r.weak_count == 3);
     largest_weak = std::max(largest_weak, r.eigenvalues(2));
   }
-  INFO("largest weak eigenvalue " << largest_weak);
+  INFO("own normals in the gaps " << own_in_gaps << " largest weak eigenvalue " << largest_weak);
   CHECK(largest_weak < 0.5 * config.min_information_eigenvalue);
 }
 

@@ -98,7 +98,8 @@ TEST_CASE("local normals: a depth jump refuses the normals whose window spans it
 
   // A steep but continuous plane (70 deg from the view axis) keeps its normals.
   const Eigen::Vector3f steep = Eigen::Vector3f(std::sin(1.22f), 0.0f, -std::cos(1.22f)).normalized();
-  normals.prepare(plane_image(k, steep, 0.5f));
+  const NormalImage steep_image = plane_image(k, steep, 0.5f);  // prepare() keeps a reference
+  normals.prepare(steep_image);
   const Eigen::Vector3f got = normals.at(320, 240);
   REQUIRE(got.allFinite());
   CHECK(got.dot(steep) > 1.0f - 1e-5f);
@@ -108,11 +109,73 @@ TEST_CASE("local normals: missing depth at the centre or in most taps gives none
   const Intrinsics k = kinect();
   LocalNormals normals(k, 0.03, 0.03);
   // Depth on every 8th column left of 330, on all from there.
-  normals.prepare(points_image(k, [](const Eigen::Vector3f&, int u) { return u % 8 == 0 || u >= 330 ? 1.0f : 0.0f; }));
+  const NormalImage image =
+      points_image(k, [](const Eigen::Vector3f&, int u) { return u % 8 == 0 || u >= 330 ? 1.0f : 0.0f; });
+  normals.prepare(image);
   CHECK_FALSE(normals.at(322, 240).allFinite());  // no depth at the centre
   // At (320, 240), r = 8: the even columns 312..328, depth in 312, 320 and
   // 328 only: 3 of 9 < 0.6.
   CHECK_FALSE(normals.at(320, 240).allFinite());
   // At (340, 240) every grid point has depth.
   CHECK(normals.at(340, 240).allFinite());
+}
+
+TEST_CASE("local normals: in the stage's gaps, direct window sums give the integral images' normals",
+          "[odometry][normals]") {
+  const Intrinsics k = kinect();
+  // A ripple with a jump: normals vary and some are refused. The image has
+  // no stage normals at all (every pixel a gap).
+  const NormalImage image = points_image(k, [](const Eigen::Vector3f& ray, int u) {
+    return 1.0f + 0.05f * std::sin(9.0f * ray.x()) + 0.1f * std::cos(7.0f * ray.y()) + (u > 400 ? 0.3f : 0.0f);
+  });
+  LocalNormals integral(k, 0.02, 0.03);
+  LocalNormals direct(k, 0.02, 0.03, 16, 90.0);
+  integral.prepare(image);
+  direct.prepare(image);
+  int finite = 0, refused = 0;
+  for (int v = 0; v < k.height_px; v += 3) {
+    for (int u = 0; u < k.width_px; u += 3) {
+      const Eigen::Vector3f want = integral.at(u, v);
+      const Eigen::Vector3f got = direct.at(u, v);
+      INFO("pixel " << u << ", " << v << " integral " << want.transpose() << " direct " << got.transpose());
+      REQUIRE(got.allFinite() == want.allFinite());
+      if (got.allFinite()) {
+        CHECK(got.dot(want) > 1.0f - 1e-6f);  // the same up to the sums' rounding
+        ++finite;
+      } else {
+        ++refused;
+      }
+    }
+  }
+  CHECK(finite > 10000);
+  CHECK(refused > 100);  // the jump's band and the image's rim
+}
+
+TEST_CASE("local normals: the normals stage's normal is kept where it agrees, the own one elsewhere",
+          "[odometry][normals]") {
+  const Intrinsics k = kinect();
+  const Eigen::Vector3f n = Eigen::Vector3f(0.3f, -0.4f, -1.0f).normalized();
+  NormalImage image = plane_image(k, n, 1.2f);
+  // The "stage's" normals: the plane's, turned by 3 deg left of column 320
+  // and by 12 deg from it on (as a wide window blending two faces would).
+  const Eigen::Matrix3f small_turn = Eigen::AngleAxisf(3.0f * 3.14159265f / 180.0f, Eigen::Vector3f::UnitY()).matrix();
+  const Eigen::Matrix3f large_turn = Eigen::AngleAxisf(12.0f * 3.14159265f / 180.0f, Eigen::Vector3f::UnitY()).matrix();
+  for (int v = 0; v < k.height_px; ++v) {
+    for (int u = 0; u < k.width_px; ++u) {
+      image.normals[static_cast<std::size_t>(v * k.width_px + u)] = (u < 320 ? small_turn : large_turn) * n;
+    }
+  }
+  image.normals[static_cast<std::size_t>(100 * k.width_px + 100)] = Eigen::Vector3f::Constant(NAN);
+  LocalNormals hybrid(k, 0.02, 0.03, 16, 6.0);
+  hybrid.prepare(image);
+  CHECK(hybrid.at(200, 240) == small_turn * n);  // within 6 deg: the stage's
+  CHECK(hybrid.at(500, 240).dot(n) > 1.0f - 1e-6f);  // 12 deg off: the own (the plane's)
+  CHECK(hybrid.at(100, 100).dot(n) > 1.0f - 1e-6f);  // the stage has none: the own
+  LocalNormals own(k, 0.02, 0.03);  // 0: the own everywhere
+  own.prepare(image);
+  CHECK(own.at(200, 240).dot(n) > 1.0f - 1e-6f);
+  LocalNormals gaps_only(k, 0.02, 0.03, 16, 90.0);  // the stage's wherever it has one
+  gaps_only.prepare(image);
+  CHECK(gaps_only.at(500, 240) == large_turn * n);
+  CHECK(gaps_only.at(100, 100).dot(n) > 1.0f - 1e-6f);
 }
