@@ -39,7 +39,7 @@ LocalNormals::LocalNormals(const Intrinsics& intrinsics, double window_m, double
                           ? static_cast<float>(std::cos(keep_stage_within_deg * std::numbers::pi / 180.0))
                           : 2.0f),
       gaps_only_(keep_stage_within_deg >= 90.0) {
-  if (!enabled() || gaps_only_) return;  // the gaps-only mode sums each window directly
+  if (!enabled()) return;
   const auto cells = static_cast<std::size_t>(grid_w_) * static_cast<std::size_t>(grid_h_);
   grid_points_.assign(cells, Eigen::Vector3f::Constant(kNaN));
   edge_.assign(cells, 0);
@@ -58,7 +58,6 @@ void LocalNormals::prepare(const NormalImage& frame) {
     throw std::invalid_argument("LocalNormals::prepare: frame size differs from the intrinsics");
   }
   frame_ = &frame;
-  if (gaps_only_) return;
   for (int gv = 0; gv < grid_h_; ++gv) {
     const Eigen::Vector3f* row = frame.points_m.data() + static_cast<std::ptrdiff_t>(2 * gv) * width_;
     Eigen::Vector3f* out = grid_points_.data() + static_cast<std::ptrdiff_t>(gv) * grid_w_;
@@ -66,6 +65,11 @@ void LocalNormals::prepare(const NormalImage& frame) {
       out[gu] = row[2 * gu].z() > 0.0f ? row[2 * gu] : Eigen::Vector3f(kNaN, kNaN, kNaN);
     }
   }
+  // |a - b| > jump * min(a, b)^2; false when either has no depth (NaN).
+  const auto jumps = [this](float a, float b) {
+    const float m = a < b ? a : b;
+    return std::fabs(a - b) > jump_per_m2_ * (m * m);
+  };
   std::fill(edge_.begin(), edge_.end(), 0);
   for (int gv = 0; gv < grid_h_; ++gv) {
     for (int gu = 0; gu < grid_w_; ++gu) {
@@ -97,42 +101,6 @@ void LocalNormals::prepare(const NormalImage& frame) {
   }
 }
 
-float LocalNormals::grid_z(int gu, int gv) const {
-  const float z = frame_->points_m[static_cast<std::size_t>(2 * gv) * static_cast<std::size_t>(width_) +
-                                   static_cast<std::size_t>(2 * gu)].z();
-  return z > 0.0f ? z : kNaN;
-}
-
-void LocalNormals::integral_sums(int c0, int c1, int r0, int r1, double* s) const {
-  const double* a = entry(c0, r0);
-  const double* b = entry(c1, r0);
-  const double* d = entry(c0, r1);
-  const double* e = entry(c1, r1);
-  for (int i = 0; i < kChannels; ++i) s[i] = (e[i] - d[i]) - (b[i] - a[i]);
-}
-
-bool LocalNormals::direct_sums(int c0, int c1, int r0, int r1, double* s) const {
-  std::fill(s, s + kChannels, 0.0);
-  for (int gv = r0; gv < r1; ++gv) {
-    for (int gu = c0; gu < c1; ++gu) {
-      const float z = grid_z(gu, gv);
-      // An edge point: a jump to one of its four grid neighbours (prepare()'s rule).
-      if ((gu > 0 && jumps(z, grid_z(gu - 1, gv))) || (gu + 1 < grid_w_ && jumps(z, grid_z(gu + 1, gv))) ||
-          (gv > 0 && jumps(z, grid_z(gu, gv - 1))) || (gv + 1 < grid_h_ && jumps(z, grid_z(gu, gv + 1)))) {
-        return false;
-      }
-      if (!(z > 0.0f)) continue;
-      const Eigen::Vector3f& p =
-          frame_->points_m[static_cast<std::size_t>(2 * gv) * static_cast<std::size_t>(width_) +
-                           static_cast<std::size_t>(2 * gu)];
-      const double x = p.x(), y = p.y(), zd = p.z();
-      const double e[kChannels] = {x, y, zd, 1.0, x * x, x * y, x * zd, y * y, y * zd, zd * zd, 0.0, 0.0};
-      for (int c = 0; c < kChannels; ++c) s[c] += e[c];
-    }
-  }
-  return true;
-}
-
 Eigen::Vector3f LocalNormals::at(int u, int v) const {
   const Eigen::Vector3f* stage =
       keep_stage_cos_ <= 1.0f ? &frame_->normals[static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) +
@@ -140,20 +108,17 @@ Eigen::Vector3f LocalNormals::at(int u, int v) const {
                               : nullptr;
   if (gaps_only_ && stage->allFinite()) return *stage;
   const int gu = u / 2, gv = v / 2;
-  const float cz = grid_z(gu, gv);
-  if (!(cz > 0.0f)) return Eigen::Vector3f::Constant(kNaN);
-  const Eigen::Vector3f& c =
-      frame_->points_m[static_cast<std::size_t>(2 * gv) * static_cast<std::size_t>(width_) +
-                       static_cast<std::size_t>(2 * gu)];
-  const int half = std::max(1, half_window_px(cz) / 2);  // in grid cells
+  const Eigen::Vector3f& c = grid_points_[cell(gu, gv)];
+  if (!(c.z() > 0.0f)) return Eigen::Vector3f::Constant(kNaN);
+  const int half = std::max(1, half_window_px(c.z()) / 2);  // in grid cells
   const int c0 = std::max(gu - half, 0), c1 = std::min(gu + half + 1, grid_w_);
   const int r0 = std::max(gv - half, 0), r1 = std::min(gv + half + 1, grid_h_);
+  const double* a = entry(c0, r0);
+  const double* b = entry(c1, r0);
+  const double* d = entry(c0, r1);
+  const double* e = entry(c1, r1);
   double s[kChannels];
-  if (gaps_only_) {
-    if (!direct_sums(c0, c1, r0, r1, s)) return Eigen::Vector3f::Constant(kNaN);
-  } else {
-    integral_sums(c0, c1, r0, r1, s);
-  }
+  for (int i = 0; i < kChannels; ++i) s[i] = (e[i] - d[i]) - (b[i] - a[i]);
   const double n = s[3];
   if (s[10] != 0.0 || !(n >= kMinValidFraction * static_cast<double>((c1 - c0) * (r1 - r0)))) {
     return Eigen::Vector3f::Constant(kNaN);

@@ -29,9 +29,9 @@
 // agree within that angle: on a plane the wide window's is the less noisy.
 // At 90 deg or more the stage's is taken wherever it has one, and the own
 // normal fills only its gaps (the wide window spans a depth jump, the small
-// one not): then no integral images are built and each gap's window is
-// summed directly over the points image, the same rules, the same normal up
-// to rounding.
+// one not); at() then returns the stage's without reading the integral
+// images. (Summing each gap's window directly instead of building them was
+// measured slower on fr1: 2.89 against 2.56 ms, docs/odometry.md.)
 //
 // Contract: pure; every buffer sized in the constructor, prepare() and at()
 // never allocate. enabled() is false for window_m == 0 (the odometry then
@@ -39,7 +39,6 @@
 // the frame last prepared.
 #pragma once
 
-#include <cmath>
 #include <vector>
 
 #include "core/types.hpp"
@@ -58,8 +57,8 @@ class LocalNormals {
   // r for a point at depth z (m); needs enabled().
   [[nodiscard]] int half_window_px(float z) const;
   // Builds the integral images of frame (of the intrinsics' size, else
-  // std::invalid_argument); nothing when !enabled(). at() reads frame too
-  // (its normals; in the gaps-only mode its points): it must outlive the calls.
+  // std::invalid_argument); nothing when !enabled(). at() reads the frame's
+  // normals (keep_stage_within_deg > 0): it must outlive the calls.
   void prepare(const NormalImage& frame);
   void prepare(const NormalImage&& frame) = delete;
   // The normal at pixel (u, v) of the prepared frame (inside the image), or NaN.
@@ -69,16 +68,6 @@ class LocalNormals {
   static constexpr int kChannels = 12;  // x y z n | xx xy xz yy | yz zz edges 0
   [[nodiscard]] std::size_t cell(int gu, int gv) const {
     return static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_) + static_cast<std::size_t>(gu);
-  }
-  // The depth of grid point (gu, gv) of the prepared frame, NaN for none.
-  [[nodiscard]] float grid_z(int gu, int gv) const;
-  // The window's sums (kChannels) from the integral images / summed directly
-  // (false: it holds an edge point).
-  void integral_sums(int c0, int c1, int r0, int r1, double* s) const;
-  [[nodiscard]] bool direct_sums(int c0, int c1, int r0, int r1, double* s) const;
-  [[nodiscard]] bool jumps(float a, float b) const {  // false when either has no depth (NaN)
-    const float m = a < b ? a : b;
-    return std::fabs(a - b) > jump_per_m2_ * (m * m);
   }
   [[nodiscard]] const double* entry(int gu, int gv) const {
     return integral_.data() + (static_cast<std::size_t>(gv) * static_cast<std::size_t>(grid_w_ + 1) +

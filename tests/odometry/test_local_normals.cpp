@@ -120,7 +120,7 @@ TEST_CASE("local normals: missing depth at the centre or in most taps gives none
   CHECK(normals.at(340, 240).allFinite());
 }
 
-TEST_CASE("local normals: in the stage's gaps, direct window sums give the integral images' normals",
+TEST_CASE("local normals: in the stage's gaps, the gaps-only mode gives the own normals",
           "[odometry][normals]") {
   const Intrinsics k = kinect();
   // A ripple with a jump: normals vary and some are refused. The image has
@@ -129,18 +129,18 @@ TEST_CASE("local normals: in the stage's gaps, direct window sums give the integ
     return 1.0f + 0.05f * std::sin(9.0f * ray.x()) + 0.1f * std::cos(7.0f * ray.y()) + (u > 400 ? 0.3f : 0.0f);
   });
   LocalNormals integral(k, 0.02, 0.03);
-  LocalNormals direct(k, 0.02, 0.03, 16, 90.0);
+  LocalNormals gaps(k, 0.02, 0.03, 16, 90.0);
   integral.prepare(image);
-  direct.prepare(image);
+  gaps.prepare(image);
   int finite = 0, refused = 0;
   for (int v = 0; v < k.height_px; v += 3) {
     for (int u = 0; u < k.width_px; u += 3) {
       const Eigen::Vector3f want = integral.at(u, v);
-      const Eigen::Vector3f got = direct.at(u, v);
-      INFO("pixel " << u << ", " << v << " integral " << want.transpose() << " direct " << got.transpose());
+      const Eigen::Vector3f got = gaps.at(u, v);
+      INFO("pixel " << u << ", " << v << " integral " << want.transpose() << " gaps only " << got.transpose());
       REQUIRE(got.allFinite() == want.allFinite());
       if (got.allFinite()) {
-        CHECK(got.dot(want) > 1.0f - 1e-6f);  // the same up to the sums' rounding
+        CHECK(got == want);
         ++finite;
       } else {
         ++refused;
