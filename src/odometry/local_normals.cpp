@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 namespace travd {
@@ -26,14 +27,18 @@ Eigen::Vector3d largest_column(const Eigen::Matrix3d& a) {
 }  // namespace
 
 LocalNormals::LocalNormals(const Intrinsics& intrinsics, double window_m, double jump_m_at_1m,
-                           int max_half_window_px)
+                           int max_half_window_px, double keep_stage_within_deg)
     : width_(intrinsics.width_px),
       height_(intrinsics.height_px),
       grid_w_((intrinsics.width_px + 1) / 2),
       grid_h_((intrinsics.height_px + 1) / 2),
       half_window_numerator_(0.5 * window_m * intrinsics.fx_px),
       max_half_window_px_(max_half_window_px),
-      jump_per_m2_(static_cast<float>(jump_m_at_1m)) {
+      jump_per_m2_(static_cast<float>(jump_m_at_1m)),
+      keep_stage_cos_(keep_stage_within_deg > 0.0
+                          ? static_cast<float>(std::cos(keep_stage_within_deg * std::numbers::pi / 180.0))
+                          : 2.0f),
+      gaps_only_(keep_stage_within_deg >= 90.0) {
   if (!enabled()) return;
   const auto cells = static_cast<std::size_t>(grid_w_) * static_cast<std::size_t>(grid_h_);
   grid_points_.assign(cells, Eigen::Vector3f::Constant(kNaN));
@@ -52,6 +57,7 @@ void LocalNormals::prepare(const NormalImage& frame) {
   if (frame.width_px != width_ || frame.height_px != height_) {
     throw std::invalid_argument("LocalNormals::prepare: frame size differs from the intrinsics");
   }
+  frame_ = &frame;
   for (int gv = 0; gv < grid_h_; ++gv) {
     const Eigen::Vector3f* row = frame.points_m.data() + static_cast<std::ptrdiff_t>(2 * gv) * width_;
     Eigen::Vector3f* out = grid_points_.data() + static_cast<std::ptrdiff_t>(gv) * grid_w_;
@@ -96,6 +102,11 @@ void LocalNormals::prepare(const NormalImage& frame) {
 }
 
 Eigen::Vector3f LocalNormals::at(int u, int v) const {
+  const Eigen::Vector3f* stage =
+      keep_stage_cos_ <= 1.0f ? &frame_->normals[static_cast<std::size_t>(v) * static_cast<std::size_t>(width_) +
+                                                 static_cast<std::size_t>(u)]
+                              : nullptr;
+  if (gaps_only_ && stage->allFinite()) return *stage;
   const int gu = u / 2, gv = v / 2;
   const Eigen::Vector3f& c = grid_points_[cell(gu, gv)];
   if (!(c.z() > 0.0f)) return Eigen::Vector3f::Constant(kNaN);
@@ -137,7 +148,9 @@ Eigen::Vector3f LocalNormals::at(int u, int v) const {
   // squared metres: far from overflow) and at least ~(trace(adj) / 3)^2, so
   // one normalisation at the end suffices.
   const Eigen::Vector3d normal = (adj * (adj * largest_column(adj))).normalized();
-  return (normal.dot(c.cast<double>()) > 0.0 ? -normal : normal).cast<float>();
+  const Eigen::Vector3f own = (normal.dot(c.cast<double>()) > 0.0 ? -normal : normal).cast<float>();
+  // Both face the camera; NaN compares false.
+  return stage != nullptr && stage->dot(own) >= keep_stage_cos_ ? *stage : own;
 }
 
 }  // namespace travd

@@ -24,6 +24,15 @@
 //     nearer: the normals stage's discontinuity rule on the grid), or the
 //     points are nearly collinear.
 //
+// The per-pixel choice (keep_stage_within_deg > 0): the frame's own normal
+// at (u, v) (the normals stage's, a wider window) is taken where the two
+// agree within that angle: on a plane the wide window's is the less noisy.
+// At 90 deg or more the stage's is taken wherever it has one, and the own
+// normal fills only its gaps (the wide window spans a depth jump, the small
+// one not); at() then returns the stage's without reading the integral
+// images. (Summing each gap's window directly instead of building them was
+// measured slower on fr1: 2.89 against 2.56 ms, docs/odometry.md.)
+//
 // Contract: pure; every buffer sized in the constructor, prepare() and at()
 // never allocate. enabled() is false for window_m == 0 (the odometry then
 // reads the normals stage's normals and prepare() does nothing). at() reads
@@ -41,14 +50,17 @@ class LocalNormals {
   static constexpr double kMinValidFraction = 0.6;
 
   // max_half_window_px in [1, 16].
-  LocalNormals(const Intrinsics& intrinsics, double window_m, double jump_m_at_1m, int max_half_window_px = 16);
+  LocalNormals(const Intrinsics& intrinsics, double window_m, double jump_m_at_1m, int max_half_window_px = 16,
+               double keep_stage_within_deg = 0.0);
 
   [[nodiscard]] bool enabled() const { return half_window_numerator_ > 0.0; }
   // r for a point at depth z (m); needs enabled().
   [[nodiscard]] int half_window_px(float z) const;
   // Builds the integral images of frame (of the intrinsics' size, else
-  // std::invalid_argument); nothing when !enabled().
+  // std::invalid_argument); nothing when !enabled(). at() reads the frame's
+  // normals (keep_stage_within_deg > 0): it must outlive the calls.
   void prepare(const NormalImage& frame);
+  void prepare(const NormalImage&& frame) = delete;
   // The normal at pixel (u, v) of the prepared frame (inside the image), or NaN.
   [[nodiscard]] Eigen::Vector3f at(int u, int v) const;
 
@@ -67,6 +79,9 @@ class LocalNormals {
   double half_window_numerator_;  // 0.5 * window_m * fx
   double max_half_window_px_;
   float jump_per_m2_;
+  float keep_stage_cos_;  // > 1: never the stage's
+  bool gaps_only_;        // keep_stage_within_deg >= 90
+  const NormalImage* frame_ = nullptr;
   std::vector<Eigen::Vector3f> grid_points_;  // the even pixels' points (NaN: none)
   std::vector<unsigned char> edge_;           // per grid point
   std::vector<double> integral_;              // (grid_h + 1) x (grid_w + 1) entries
