@@ -76,12 +76,10 @@ void FuseStage::fill_summary(std::int64_t now_ns, std::int64_t capture_ns, std::
         static_cast<std::uint16_t>(snapshot_height_cells_));
     snapshot_min_ix_ = window.min_ix;
     snapshot_min_iy_ = window.min_iy;
-    std::size_t k = 0;
-    for (int row = 0; row < snapshot_height_cells_; ++row) {
-      for (int column = 0; column < snapshot_width_cells_; ++column) {
-        snapshot_states_[k++] = static_cast<std::uint8_t>(map_.state(window.min_ix + column, window.min_iy + row));
-      }
-    }
+    for_each_window_cell(map_, window.min_ix, window.min_iy, snapshot_width_cells_, snapshot_height_cells_,
+                         [this](std::size_t k, const MapCell* cell) {
+                           snapshot_states_[k] = static_cast<std::uint8_t>(map_.state_of(cell));
+                         });
   }
   // The triple buffer's slots rotate, so the back slot may hold an older
   // window: copy the current one in (a memcpy of the preallocated window).

@@ -59,24 +59,10 @@ CellSummary CellSummarizer::operator()(const TraversabilityMap& map, const MapCe
 
 void summarize_window(const TraversabilityMap& map, std::int32_t min_ix, std::int32_t min_iy, int width_cells,
                       std::span<CellSummary> out) {
-  constexpr int kTileCells = TraversabilityMap::kTileCells;
-  const std::size_t width = static_cast<std::size_t>(width_cells);
-  const std::size_t rows = width == 0 ? 0 : out.size() / width;
+  const int rows = width_cells <= 0 ? 0 : static_cast<int>(out.size() / static_cast<std::size_t>(width_cells));
   CellSummarizer summarize;
-  for (std::size_t row = 0; row < rows; ++row) {
-    const auto iy = static_cast<std::int32_t>(min_iy + static_cast<std::int64_t>(row));
-    CellSummary* row_out = out.data() + row * width;
-    for (std::size_t column = 0; column < width;) {
-      const auto ix = static_cast<std::int32_t>(min_ix + static_cast<std::int64_t>(column));
-      const std::size_t run = std::min<std::size_t>(width - column, kTileCells - (ix & (kTileCells - 1)));
-      const MapCell* cells = map.tile_row(ix, iy);
-      for (std::size_t k = 0; k < run; ++k) {
-        const MapCell* cell = cells != nullptr && cells[k].observations > 0 ? &cells[k] : nullptr;
-        row_out[column + k] = summarize(map, cell);
-      }
-      column += run;
-    }
-  }
+  for_each_window_cell(map, min_ix, min_iy, width_cells, rows,
+                       [&](std::size_t k, const MapCell* cell) { out[k] = summarize(map, cell); });
 }
 
 }  // namespace travd

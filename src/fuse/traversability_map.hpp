@@ -36,6 +36,8 @@
 // Contract: no I/O, no clock, no threads.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -145,5 +147,29 @@ class TraversabilityMap {
   std::vector<float> heights_;          // fused heights there, NaN = none
   std::vector<std::uint8_t> decided_;   // per heights_ cell: every disc cell has a height, no step
 };
+
+// Calls visit(k, cell) for every cell of the window of width_cells x
+// height_cells cells from (min_ix, min_iy), row-major (k = row * width_cells
+// + column), cell as find() returns it (nullptr: never observed), with one
+// tile look-up per run of cells in one tile row instead of one per cell: the
+// walk every whole-window output (shm, UDP, the status snapshot) makes.
+template <typename Visit>
+void for_each_window_cell(const TraversabilityMap& map, std::int32_t min_ix, std::int32_t min_iy, int width_cells,
+                          int height_cells, Visit&& visit) {
+  constexpr int kTileCells = TraversabilityMap::kTileCells;
+  if (width_cells <= 0) return;
+  const auto width = static_cast<std::size_t>(width_cells);
+  std::size_t k = 0;
+  for (int row = 0; row < height_cells; ++row) {
+    const auto iy = static_cast<std::int32_t>(min_iy + static_cast<std::int64_t>(row));
+    for (std::size_t column = 0; column < width;) {
+      const auto ix = static_cast<std::int32_t>(min_ix + static_cast<std::int64_t>(column));
+      const std::size_t run = std::min<std::size_t>(width - column, kTileCells - (ix & (kTileCells - 1)));
+      const MapCell* cells = map.tile_row(ix, iy);
+      for (std::size_t j = 0; j < run; ++j) visit(k++, cells != nullptr && cells[j].observations > 0 ? &cells[j] : nullptr);
+      column += run;
+    }
+  }
+}
 
 }  // namespace travd

@@ -152,5 +152,17 @@ TEST_CASE("summarize_window equals summarize_cell of every cell, across tiles an
     }
     CHECK(differ == 0);
     if (w.min_ix < 100 && w.width * w.height >= 64) CHECK(observed > 0);  // the large ones over the updated area
+
+    // The walk itself (also what the status snapshot reads states through):
+    // every index once, in order, each with the cell find() gives.
+    std::size_t next = 0;
+    int wrong_cell = 0;
+    travd::for_each_window_cell(map, w.min_ix, w.min_iy, w.width, w.height,
+                                [&](std::size_t k, const MapCell* cell) {
+                                  const auto row = static_cast<int>(k) / w.width, column = static_cast<int>(k) % w.width;
+                                  wrong_cell += (k == next++ && cell == map.find(w.min_ix + column, w.min_iy + row)) ? 0 : 1;
+                                });
+    CHECK(next == out.size());
+    CHECK(wrong_cell == 0);
   }
 }
