@@ -5,6 +5,7 @@
 #include <numbers>
 #include <string>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
 
 namespace travd {
@@ -279,7 +280,7 @@ double angle_between_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     return std::numeric_limits<double>::quiet_NaN();
   }
   // atan2 of cross and dot stays accurate for tiny angles, unlike acos.
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / std::numbers::pi;
+  return degrees_from_radians(std::atan2(a.cross(b).norm(), a.dot(b)));
 }
 
 }  // namespace travd

@@ -19,6 +19,7 @@
 #include "app/commands.hpp"
 #include "app/timing.hpp"
 #include "config/config.hpp"
+#include "core/angles.hpp"
 #include "core/error.hpp"
 #include "odometry/depth_odometry.hpp"
 #include "pipeline/engine.hpp"
@@ -38,7 +39,7 @@ class StepClock final : public FrameStepObserver {
 // The guess the frame is registered from: p_keyframe = motion * p_current.
 Eigen::Isometry3d bench_motion() {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-  motion.linear() = Eigen::AngleAxisd(1.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  motion.linear() = Eigen::AngleAxisd(radians_from_degrees(1.0), Eigen::Vector3d::UnitY()).toRotationMatrix();
   motion.translation() = Eigen::Vector3d(0.02, 0.0, 0.0);
   return motion;
 }

@@ -24,21 +24,6 @@
 #include "core/error.hpp"
 
 namespace travd {
-namespace config_table {
-
-// Shortest text that reads back as the same double, always TOML-float shaped.
-std::string format_number(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  std::array<char, 32> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  std::string text(buffer.data(), result.ptr);
-  if (text.find_first_of(".e") == std::string::npos) text += ".0";
-  return text;
-}
-
-}  // namespace config_table
-
 namespace {
 
 using namespace config_table;
@@ -55,14 +40,6 @@ std::string format_octal(std::int64_t value) {
   char text[32];
   std::snprintf(text, sizeof text, "0o%llo", static_cast<unsigned long long>(value));
   return text;
-}
-
-std::string format_range(const Range& range, bool integer) {
-  const auto bound = [integer](double v) {
-    return integer ? std::to_string(static_cast<long long>(v)) : format_number(v);
-  };
-  return std::string(range.min_open ? "(" : "[") + bound(range.min) + ", " + bound(range.max) +
-         (range.max_open ? ")" : "]");
 }
 
 std::string toml_string(const std::string& value) {

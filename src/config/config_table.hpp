@@ -74,8 +74,6 @@ std::span<const Relation> relations();
 // `travd check-config`), e.g. daemon.source = "replay" needs replay.sequence_dir.
 std::span<const Relation> daemon_relations();
 
-// Shortest text that reads back as the same double, always TOML-float shaped
-// (config.cpp; the relations' messages use it too).
-std::string format_number(double value);
+using travd::format_number;  // core/value_range.hpp: the relations' messages use it too
 
 }  // namespace travd::config_table

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/angles.hpp"
+
 namespace travd {
 
 Intrinsics Intrinsics::kinect_default(int width_px, int height_px) {
@@ -41,7 +43,7 @@ double gravity_disagreement_deg(const CameraToMap& camera_to_map, const Eigen::V
   // Map gravity is -z; in the camera frame that is R^T * (0,0,-1).
   const Eigen::Vector3d implied = camera_to_map.rotation().transpose() * Eigen::Vector3d(0, 0, -1);
   const double c = std::clamp(implied.dot(gravity_cam / norm), -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
+  return degrees_from_radians(std::acos(c));
 }
 
 CameraTilt camera_tilt_from_gravity(const Eigen::Vector3d& gravity_cam) {
@@ -52,8 +54,8 @@ CameraTilt camera_tilt_from_gravity(const Eigen::Vector3d& gravity_cam) {
     return tilt;
   }
   const Eigen::Vector3d g = gravity_cam / norm;
-  tilt.pitch_down_deg = std::asin(std::clamp(g.z(), -1.0, 1.0)) * 180.0 / M_PI;
-  tilt.roll_deg = std::atan2(g.x(), g.y()) * 180.0 / M_PI;
+  tilt.pitch_down_deg = degrees_from_radians(std::asin(std::clamp(g.z(), -1.0, 1.0)));
+  tilt.roll_deg = degrees_from_radians(std::atan2(g.x(), g.y()));
   return tilt;
 }
 

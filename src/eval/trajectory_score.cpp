@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include "core/angles.hpp"
+
 namespace travd {
 namespace {
 
@@ -28,7 +30,7 @@ std::vector<double> stamps_of(const Trajectory& trajectory, const char* what) {
 // Through the quaternion: acos of the trace loses half the digits near 0.
 double rotation_angle_deg(const Eigen::Matrix3d& r) {
   const Eigen::Quaterniond q(r);
-  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * 180.0 / std::numbers::pi;
+  return degrees_from_radians(2.0 * std::atan2(q.vec().norm(), std::abs(q.w())));
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/angles.hpp"
+
 namespace travd {
 namespace {
 
@@ -39,7 +41,7 @@ KeptCells keep_below_robot_height(std::span<const GridCell> cells, std::uint32_t
 Labeller::Labeller(const LabelConfig& config, double cell_m)
     : config_(config),
       cell_m_(cell_m),
-      cos_max_slope_(static_cast<float>(std::cos(config.max_slope_deg * M_PI / 180.0))) {
+      cos_max_slope_(static_cast<float>(std::cos(radians_from_degrees(config.max_slope_deg)))) {
   if (!(cell_m > 0.0)) throw std::invalid_argument("labeller: cell_m must be positive");
   step_disc_ = disc_offsets(config.step_radius_m / cell_m);
   slope_cross_ = cross_offsets(config.slope_filter_arm_cells);

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/angles.hpp"
 #include "odometry/twist.hpp"
 
 namespace travd {
@@ -16,7 +17,6 @@ using odometry_detail::orthonormalised;
 using odometry_detail::rotation_angle_rad;
 using odometry_detail::skew;
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 Eigen::Isometry3d guess_motion(const OdometryInput& input, const MotionModel& motion_model) {
   if (input.prior_motion) return *input.prior_motion;
@@ -62,7 +62,7 @@ void DepthOdometry::add_gravity_prior(const Eigen::Vector3d& gravity_cam,
   const Eigen::Vector3d down_in_keyframe = keyframe_to_map_.linear().transpose() * Eigen::Vector3d(0.0, 0.0, -1.0);
   const Eigen::Vector3d g = keyframe_from_current.linear() * gravity_cam.normalized();
   const Eigen::Matrix3d jacobian = -skew(g);
-  const double sigma_rad = config_.gravity_sigma_deg * kDegToRad;
+  const double sigma_rad = radians_from_degrees(config_.gravity_sigma_deg);
   const double weight = 1.0 / (sigma_rad * sigma_rad);
   information.topLeftCorner<3, 3>() += weight * jacobian.transpose() * jacobian;
   gradient.head<3>() += weight * jacobian.transpose() * (g - down_in_keyframe);
@@ -71,7 +71,7 @@ void DepthOdometry::add_gravity_prior(const Eigen::Vector3d& gravity_cam,
 int DepthOdometry::align(const NormalImage& frame, const OdometryInput& input,
                          Eigen::Isometry3d& keyframe_from_current) {
   const double inv_sigma_sq = 1.0 / (config_.point_sigma_m * config_.point_sigma_m);
-  const double converged_rad = config_.converged_rotation_deg * kDegToRad;
+  const double converged_rad = radians_from_degrees(config_.converged_rotation_deg);
   const WeakThresholds thresholds{config_.min_information_eigenvalue,
                                   config_.min_information_eigenvalue * config_.weak_rejoin_factor};
   int steps = 0;
@@ -123,7 +123,7 @@ OdometryReason DepthOdometry::loss_reason(const OdometryResult& r, const Eigen::
   if (r.rms_residual_m > config_.max_rms_residual_m) return OdometryReason::kResidualTooHigh;
   const double dt = std::max(timestamp_s - last_timestamp_s_, config_.min_frame_interval_s);
   if (motion.translation().norm() > config_.max_speed_mps * dt ||
-      rotation_angle_rad(motion.linear()) > config_.max_rotation_rate_deg_s * kDegToRad * dt) {
+      rotation_angle_rad(motion.linear()) > radians_from_degrees(config_.max_rotation_rate_deg_s) * dt) {
     return OdometryReason::kImplausibleJump;
   }
   return OdometryReason::kNone;
@@ -131,7 +131,7 @@ OdometryReason DepthOdometry::loss_reason(const OdometryResult& r, const Eigen::
 
 bool DepthOdometry::wants_keyframe(const Eigen::Isometry3d& keyframe_from_current, double inlier_share) const {
   return keyframe_from_current.translation().norm() > config_.keyframe_translation_m ||
-         rotation_angle_rad(keyframe_from_current.linear()) > config_.keyframe_rotation_deg * kDegToRad ||
+         rotation_angle_rad(keyframe_from_current.linear()) > radians_from_degrees(config_.keyframe_rotation_deg) ||
          inlier_share < config_.keyframe_min_inlier_share;
 }
 

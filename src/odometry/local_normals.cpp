@@ -6,6 +6,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/angles.hpp"
+
 namespace travd {
 namespace {
 
@@ -36,7 +38,7 @@ LocalNormals::LocalNormals(const Intrinsics& intrinsics, double window_m, double
       max_half_window_px_(max_half_window_px),
       jump_per_m2_(static_cast<float>(jump_m_at_1m)),
       keep_stage_cos_(keep_stage_within_deg > 0.0
-                          ? static_cast<float>(std::cos(keep_stage_within_deg * std::numbers::pi / 180.0))
+                          ? static_cast<float>(std::cos(radians_from_degrees(keep_stage_within_deg)))
                           : 2.0f),
       gaps_only_(keep_stage_within_deg >= 90.0) {
   if (!enabled()) return;

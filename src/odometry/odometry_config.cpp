@@ -1,6 +1,5 @@
 #include "odometry/odometry_config.hpp"
 
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -12,10 +11,7 @@ void require(bool ok, const char* field, const std::string& rule) {
 }
 
 std::string describe(const ValueRange& range, double value) {
-  char text[96];
-  std::snprintf(text, sizeof text, "in %s%g, %g%s, got %g", range.min_open ? "(" : "[", range.min, range.max,
-                range.max_open ? ")" : "]", value);
-  return text;
+  return "in " + format_range(range) + ", got " + format_number(value);
 }
 
 // contains() is false for NaN, so NaN is refused too.

@@ -1,5 +1,6 @@
 #include "odometry/point_to_plane.hpp"
 
+#include "core/angles.hpp"
 #include "core/cpu_features.hpp"
 #include "odometry/point_to_plane_kernel.hpp"
 
@@ -24,7 +25,7 @@ float robust_weight(RobustLoss loss, float r, float scale) {
 AssociationLimits AssociationLimits::from(const OdometryConfig& config) {
   AssociationLimits limits;
   limits.max_distance_sq_m2 = static_cast<float>(config.max_correspondence_m * config.max_correspondence_m);
-  limits.min_normal_cos = static_cast<float>(std::cos(config.max_normal_angle_deg * std::numbers::pi / 180.0));
+  limits.min_normal_cos = static_cast<float>(std::cos(radians_from_degrees(config.max_normal_angle_deg)));
   limits.loss = config.robust_loss;
   limits.robust_scale_m = static_cast<float>(config.robust_scale_m);
   return limits;

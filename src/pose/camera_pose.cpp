@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/angles.hpp"
 #include "core/geometry.hpp"
 
 namespace travd::pose {
@@ -30,7 +31,7 @@ Eigen::Matrix3d yaw_rotation(double yaw_rad) noexcept {
 
 CameraToMap compose_camera_to_map(const Eigen::Matrix3d& level_from_camera, const Eigen::Vector3d& base_position_m,
                                   double base_yaw_rad, const CameraMount& mount) noexcept {
-  const double camera_yaw_rad = mount.camera_yaw_deg * M_PI / 180.0;
+  const double camera_yaw_rad = radians_from_degrees(mount.camera_yaw_deg);
   CameraToMap camera_to_map = CameraToMap::Identity();
   camera_to_map.linear() = yaw_rotation(base_yaw_rad + camera_yaw_rad) * level_from_camera;
   camera_to_map.translation() =

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
 
 namespace travd::pose {
@@ -55,7 +56,7 @@ UdpOdometryReceiver::UdpOdometryReceiver(const UdpOdometryConfig& config, PoseHi
   }
   max_position_m_ = config.max_position_m;
   max_speed_mps_ = config.max_odometry_speed_mps;
-  max_turn_rate_rad_s_ = config.max_odometry_turn_rate_deg_s * (M_PI / 180.0);
+  max_turn_rate_rad_s_ = radians_from_degrees(config.max_odometry_turn_rate_deg_s);
 
   // Numeric only: DNS could block start-up on a robot whose network is not up.
   addrinfo hints{};
@@ -255,7 +256,7 @@ std::atomic<std::uint64_t>* UdpOdometryReceiver::check_plausible(const BasePose&
   const double step_m = (sample.position_m - last_accepted_.position_m).norm();
   const double turn_rad = sample.orientation.angularDistance(last_accepted_.orientation);
   if (step_m > max_speed_mps_ * dt_s + kPlausibilitySlack_m ||
-      turn_rad > max_turn_rate_rad_s_ * dt_s + kPlausibilitySlack_deg * (M_PI / 180.0)) {
+      turn_rad > max_turn_rate_rad_s_ * dt_s + radians_from_degrees(kPlausibilitySlack_deg)) {
     return &implausible_motion_;
   }
   return nullptr;

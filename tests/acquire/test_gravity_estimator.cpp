@@ -8,6 +8,7 @@
 
 #include "acquire/xsens_can.hpp"
 #include "core/error.hpp"
+#include "core/angles.hpp"
 
 using travd::GravityEstimator;
 using travd::GravityEstimatorConfig;
@@ -20,7 +21,7 @@ namespace {
 
 constexpr double kG = 9.81;
 
-double rad(double deg) { return deg * std::numbers::pi / 180.0; }
+double rad(double deg) { return travd::radians_from_degrees(deg); }
 
 XsensQuaternion quaternion(const Eigen::Quaterniond& q) { return XsensQuaternion{q}; }
 XsensAcceleration acceleration(const Eigen::Vector3d& f) { return XsensAcceleration{f}; }

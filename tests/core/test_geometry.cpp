@@ -4,6 +4,7 @@
 #include <random>
 
 #include "core/geometry.hpp"
+#include "core/angles.hpp"
 
 using travd::gravity_aligned_rotation;
 
@@ -22,7 +23,7 @@ TEST_CASE("a level camera: optical axis becomes map +x, camera down becomes map 
 }
 
 TEST_CASE("a camera pitched down 20 degrees sees gravity tilted towards its optical axis", "[core]") {
-  const double pitch = 20.0 * M_PI / 180.0;
+  const double pitch = travd::radians_from_degrees(20.0);
   // Gravity in the camera frame when the optical axis points 20 deg below horizontal.
   const Eigen::Vector3d g(0, std::cos(pitch), std::sin(pitch));
   const auto r = gravity_aligned_rotation(g * 9.81);
@@ -43,7 +44,7 @@ TEST_CASE("gravity disagreement between a pose and the accelerometer", "[core]")
   travd::CameraToMap pose = travd::CameraToMap::Identity();
   pose.linear() = *gravity_aligned_rotation(Eigen::Vector3d(0, 1, 0));
   CHECK(travd::gravity_disagreement_deg(pose, Eigen::Vector3d(0, 9.81, 0)) == Approx(0.0).margin(1e-6));
-  const double a = 5.0 * M_PI / 180.0;
+  const double a = travd::radians_from_degrees(5.0);
   CHECK(travd::gravity_disagreement_deg(pose, Eigen::Vector3d(std::sin(a), std::cos(a), 0)) == Approx(5.0));
 }
 
@@ -65,7 +66,7 @@ TEST_CASE("camera tilt from gravity: pitch below the horizon and roll about the 
     const double p = pitch_deg(rng), r = roll_deg(rng);
     // Level camera: gravity +y. Pitching down by p turns it towards +z;
     // rolling by r (right side down) turns it towards +x.
-    const double pr = p * M_PI / 180.0, rr = r * M_PI / 180.0;
+    const double pr = travd::radians_from_degrees(p), rr = travd::radians_from_degrees(r);
     const Eigen::Vector3d g =
         scale(rng) * Eigen::Vector3d(std::cos(pr) * std::sin(rr), std::cos(pr) * std::cos(rr), std::sin(pr));
     const travd::CameraTilt tilt = travd::camera_tilt_from_gravity(g);

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "daemon/gravity_choice.hpp"
+#include "core/angles.hpp"
 
 using travd::GravityEstimate;
 using travd::GravitySource;
@@ -76,7 +77,7 @@ TEST_CASE("the mount guard passes a robot's camera and refuses upside down, roll
   using travd::daemon::GravityVerdict;
   const travd::daemon::MountLimits limits;  // pitch down [-30, 70], roll <= 45
   const auto gravity_at = [](double pitch_down_deg, double roll_deg) {
-    const double p = pitch_down_deg * M_PI / 180.0, r = roll_deg * M_PI / 180.0;
+    const double p = travd::radians_from_degrees(pitch_down_deg), r = travd::radians_from_degrees(roll_deg);
     const double x = 9.81 * std::cos(p) * std::sin(r), y = 9.81 * std::cos(p) * std::cos(r), z = 9.81 * std::sin(p);
     return Eigen::Vector3d(x, y, z);
   };

@@ -31,6 +31,7 @@
 #include "travd_version.h"
 #include "support/counting_allocator.hpp"
 #include "travd/travd_shm.h"
+#include "core/angles.hpp"
 
 using namespace std::chrono_literals;
 using travd::TravdConfig;
@@ -50,7 +51,7 @@ struct Scene {
   travd::Intrinsics intrinsics = travd::Intrinsics::kinect_default(kWidth, kHeight);
 
   static travd::CameraToMap camera_pose(double x_m) {
-    const double pitch = 20.0 * M_PI / 180.0;
+    const double pitch = travd::radians_from_degrees(20.0);
     // Camera optical axes in the map: z forward-and-down, x right (= -map y), y down.
     const Eigen::Vector3d forward(std::cos(pitch), 0.0, -std::sin(pitch));
     const Eigen::Vector3d right(0.0, -1.0, 0.0);

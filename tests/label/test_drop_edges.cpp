@@ -14,6 +14,7 @@
 #include "core/cpu_features.hpp"
 #include "label/drop_edges.hpp"
 #include "label/drop_edges_screen.hpp"
+#include "core/angles.hpp"
 
 namespace travd {
 namespace {
@@ -53,7 +54,7 @@ NormalImage random_image(std::mt19937& rng, int w, int h, float jump) {
 
 CameraToMap tilted_camera() {
   CameraToMap camera_to_map = CameraToMap::Identity();
-  const double pitch = 20.0 * M_PI / 180.0;
+  const double pitch = travd::radians_from_degrees(20.0);
   Eigen::Matrix3d optical_to_level;
   optical_to_level << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   camera_to_map.linear() = optical_to_level * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()).toRotationMatrix();

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "core/angles.hpp"
 
 namespace travd::test {
 
@@ -65,7 +66,7 @@ inline double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 // box 1.8 m ahead, a wall 4 m ahead. World: x forward, y left, z up.
 struct FloorBoxScene {
   double camera_height_m = 0.6;
-  double pitch_down_rad = 20.0 * M_PI / 180.0;
+  double pitch_down_rad = travd::radians_from_degrees(20.0);
   Eigen::Vector3d box_min{1.6, -0.5, 0.0};
   Eigen::Vector3d box_max{2.1, 0.2, 0.25};
   double wall_x_m = 4.0;

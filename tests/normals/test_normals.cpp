@@ -10,6 +10,7 @@
 
 #include "normals/depth_scenes.hpp"
 #include "normals/normals.hpp"
+#include "core/angles.hpp"
 
 namespace travd {
 namespace {
@@ -86,7 +87,7 @@ PlaneCheck check_plane(const Plane& plane, const Intrinsics& k, const NormalsCon
 }
 
 Eigen::Vector3d rotated_facing(const Eigen::Vector3d& axis, double deg) {
-  return Eigen::AngleAxisd(deg * M_PI / 180.0, axis.normalized()) * Eigen::Vector3d(0, 0, -1);
+  return Eigen::AngleAxisd(travd::radians_from_degrees(deg), axis.normalized()) * Eigen::Vector3d(0, 0, -1);
 }
 
 }  // namespace

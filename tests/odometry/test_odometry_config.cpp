@@ -49,6 +49,12 @@ TEST_CASE("odometry config: defaults are valid; each bad field is named", "[odom
   }
 }
 
+TEST_CASE("odometry config: the message states the range as the config loader does", "[odometry][config]") {
+  OdometryConfig config;
+  config.max_normal_angle_deg = 120.0;
+  CHECK_THROWS_WITH(travd::validate(config), "odometry: max_normal_angle_deg must be in (0.0, 90.0], got 120.0");
+}
+
 TEST_CASE("odometry: frames of another size are refused", "[odometry][config]") {
   travd::DepthOdometry odometry(OdometryConfig{}, travd::Intrinsics::kinect_default(320, 240));
   travd::NormalImage wrong;

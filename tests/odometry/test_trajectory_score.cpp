@@ -10,6 +10,7 @@
 #include "eval/trajectory_score.hpp"
 #include "eval/tum_trajectory.hpp"
 #include "sim/random.hpp"
+#include "core/angles.hpp"
 
 using travd::StampedPose;
 using travd::Trajectory;
@@ -34,7 +35,7 @@ Trajectory wavy_truth() {
 
 Eigen::Isometry3d rigid(double yaw_deg, const Eigen::Vector3d& t) {
   Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
-  m.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  m.linear() = Eigen::AngleAxisd(travd::radians_from_degrees(yaw_deg), Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   m.translation() = t;
   return m;
 }
@@ -68,7 +69,7 @@ TEST_CASE("trajectory score: known perturbations give known errors", "[eval]") {
     truth.push_back(p);
     StampedPose e{t, Eigen::Isometry3d::Identity()};
     e.pose.translation().x() = 0.52 * t;
-    e.pose.linear() = Eigen::AngleAxisd(2.0 * t * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    e.pose.linear() = Eigen::AngleAxisd(2.0 * travd::radians_from_degrees(t), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     estimate.push_back({t, offset * e.pose});
   }
   const travd::TrajectoryScore s = travd::score_trajectory(truth, estimate);

@@ -11,6 +11,7 @@
 #include "io/test_files.hpp"
 #include "sim/ground_truth.hpp"
 #include "sim/simulation.hpp"
+#include "core/angles.hpp"
 
 using travd::ColumnLabel;
 using travd::Traversability;
@@ -106,8 +107,8 @@ TEST_CASE("sim ground truth: a 3 cm box is climbable everywhere", "[sim][groundt
 TEST_CASE("sim ground truth: 8 deg ramp traversable, 25 deg ramp not", "[sim][groundtruth]") {
   Scene scene;
   scene.name = "ramps";
-  const double shallow = 1.0 * std::tan(8.0 * std::numbers::pi / 180.0);
-  const double steep = 0.5 * std::tan(25.0 * std::numbers::pi / 180.0);
+  const double shallow = 1.0 * std::tan(travd::radians_from_degrees(8.0));
+  const double steep = 0.5 * std::tan(travd::radians_from_degrees(25.0));
   scene.ramps.push_back(Ramp{{1.0, 1.0}, {2.0, 1.6}, 0.0, shallow, RampAxis::kX});
   scene.ramps.push_back(Ramp{{1.0, 2.4}, {1.5, 3.0}, 0.0, steep, RampAxis::kX});
   const GroundTruth truth = travd::sim::compute_ground_truth(scene, square(0.0, 3.6), {});

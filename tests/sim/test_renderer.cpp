@@ -7,6 +7,7 @@
 
 #include "sim/renderer.hpp"
 #include "sim/trajectory.hpp"
+#include "core/angles.hpp"
 
 TEST_CASE("sim renderer: floor depth from a pitched camera, noise-free", "[sim][renderer]") {
   // 41 x 31 puts the principal point on pixel (20, 15).
@@ -28,7 +29,7 @@ TEST_CASE("sim renderer: floor depth from a pitched camera, noise-free", "[sim][
   REQUIRE(depth.width_px == 41);
   REQUIRE(depth.height_px == 31);
 
-  const double pitch = 20.0 * std::numbers::pi / 180.0;
+  const double pitch = travd::radians_from_degrees(20.0);
   for (const int v : {0, 8, 15, 22, 30}) {
     // Ray (x, dy, 1) descends cos(p) dy + sin(p) per unit of optical depth.
     const double dy = (v - k.cy_px) / k.fy_px;

@@ -7,6 +7,7 @@
 
 #include "sim/trajectory.hpp"
 #include "sim/wheel_odometry.hpp"
+#include "core/angles.hpp"
 
 using travd::sim::WheelOdometry;
 using travd::sim::WheelOdometryConfig;
@@ -38,7 +39,7 @@ TEST_CASE("wheel odometry: noise-free drift and scale error as configured", "[si
   CHECK(heading_error * 180.0 / std::numbers::pi == Approx(6.0).epsilon(1e-6));
   // Path length 3 % long, bent by the drift: the chord of an arc of 3.09 m turning 6 deg.
   const double travelled = (last.translation() - first.translation()).head<2>().norm();
-  const double arc = 3.0 * 1.03, turn = 6.0 * std::numbers::pi / 180.0;
+  const double arc = 3.0 * 1.03, turn = travd::radians_from_degrees(6.0);
   CHECK(travelled == Approx(arc * std::sin(turn / 2) / (turn / 2)).epsilon(2e-3));
   // Height, roll and pitch are the truth's: the optical axis keeps its tilt.
   CHECK(last.translation().z() == Approx(truth_last.translation().z()));

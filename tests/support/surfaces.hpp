@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "core/angles.hpp"
 
 namespace travd::test {
 
@@ -39,7 +40,7 @@ inline void add_riser(Cloud& cloud, double x_face, double y0, double y1, double 
 
 // Plane rising along x with the given slope, z = (x - x0) * tan(slope).
 inline void add_ramp(Cloud& cloud, double x0, double x1, double y0, double y1, double slope_deg, double step_m = 0.01) {
-  const double t = std::tan(slope_deg * M_PI / 180.0);
+  const double t = std::tan(travd::radians_from_degrees(slope_deg));
   const Eigen::Vector3f n = Eigen::Vector3f(float(-t), 0.f, 1.f).normalized();
   for (double y = y0 + step_m / 2; y < y1; y += step_m) {
     for (double x = x0 + step_m / 2; x < x1; x += step_m) {

@@ -27,6 +27,7 @@
 
 #include "acquire/can_imu.hpp"
 #include "vm_can_socket.hpp"
+#include "core/angles.hpp"
 
 extern char** environ;
 
@@ -61,7 +62,7 @@ std::string num(double v) {
 }
 std::string num(std::uint64_t v) { return std::to_string(v); }
 
-double rad(double deg) { return deg * std::numbers::pi / 180.0; }
+double rad(double deg) { return travd::radians_from_degrees(deg); }
 
 Eigen::Matrix3d forward_left_up_to_optical() {
   Eigen::Matrix3d r;

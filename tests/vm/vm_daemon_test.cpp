@@ -54,6 +54,7 @@
 #include "acquire/xsens_can.hpp"
 #include "vm_can_socket.hpp"
 #include "travd/travd_shm.h"
+#include "core/angles.hpp"
 
 extern char** environ;
 
@@ -716,7 +717,7 @@ int main(int argc, char** argv) {
     // The IMU now reports the camera rolled 8 deg about its optical axis;
     // the daemon must level the camera by that gravity, not the old one.
     const Eigen::Quaterniond rolled =
-        imu_to_world * Eigen::Quaterniond(Eigen::AngleAxisd(8.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()));
+        imu_to_world * Eigen::Quaterniond(Eigen::AngleAxisd(travd::radians_from_degrees(8.0), Eigen::Vector3d::UnitZ()));
     const Eigen::Vector3d rolled_gravity = imu_gravity_cam(rolled);
     imu.set_orientation(rolled);
     const auto followed_s = wait_until(kSettleTimeoutS, [&] {

@@ -23,6 +23,7 @@
 #include <random>
 
 #include "acquire/xsens_can.hpp"
+#include "core/angles.hpp"
 #include "travd_version.h"
 
 namespace {
@@ -30,7 +31,7 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-double rad(double deg) { return deg * std::numbers::pi / 180.0; }
+double rad(double deg) { return travd::radians_from_degrees(deg); }
 
 int open_sender(const std::string& interface_name) {
   const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.hpp"
+
 namespace travd::sim {
 namespace {
 
@@ -11,7 +13,7 @@ double uniform(SimRandom& rng, double lo, double hi) { return lo + (hi - lo) * r
 int uniform_int(SimRandom& rng, int lo, int hi) {  // inclusive
   return std::min(hi, lo + static_cast<int>(rng.uniform01() * (hi - lo + 1)));
 }
-double tan_deg(double deg) { return std::tan(deg * std::numbers::pi / 180.0); }
+double tan_deg(double deg) { return std::tan(travd::radians_from_degrees(deg)); }
 
 // Heights below this are no box (a step or fill that reaches the floor).
 constexpr double kMinBoxM = 1e-3;

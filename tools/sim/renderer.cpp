@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "core/angles.hpp"
+
 namespace travd::sim {
 namespace {
 constexpr double kBeyondSurfaceM = 1e-4;
@@ -90,7 +92,7 @@ void DepthRenderer::render(const CameraToMap& camera_to_world, SimRandom& rng, D
   raycaster_.prepare_view(origin, rotation.col(2), max_ray_m_);
   const KinectConfig& cfg = kinect_.config();
   const double far_m = cfg.max_range_m + 4.0 * kinect_.depth_sigma_m(cfg.max_range_m);
-  const double cos_dropout_start = std::cos(cfg.dropout_start_deg * std::numbers::pi / 180.0);
+  const double cos_dropout_start = std::cos(travd::radians_from_degrees(cfg.dropout_start_deg));
 
   Ray ray;
   ray.origin_m = origin;
@@ -111,7 +113,7 @@ void DepthRenderer::render(const CameraToMap& camera_to_world, SimRandom& rng, D
     const double cos_incidence = std::min(1.0, std::abs(hit.normal.dot(ray.direction)));
     // Below the dropout onset the exact angle does not matter (and acos is costly).
     const double incidence_deg =
-        cos_incidence > cos_dropout_start ? 0.0 : std::acos(cos_incidence) * 180.0 / std::numbers::pi;
+        cos_incidence > cos_dropout_start ? 0.0 : travd::degrees_from_radians(std::acos(cos_incidence));
     out.depth_m[i] = static_cast<float>(kinect_.measure_m(true_depth_m, incidence_deg, rng));
   }
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
 #include "sim/random.hpp"
 #include "sim/random_scene.hpp"
@@ -19,7 +20,7 @@ Ramp ramp_x(double x0, double y0, double x1, double y1, double h0, double h1) {
   return Ramp{Eigen::Vector2d(x0, y0), Eigen::Vector2d(x1, y1), h0, h1, RampAxis::kX};
 }
 
-double rise_m(double length_m, double angle_deg) { return length_m * std::tan(angle_deg * std::numbers::pi / 180.0); }
+double rise_m(double length_m, double angle_deg) { return length_m * std::tan(travd::radians_from_degrees(angle_deg)); }
 
 // The robot drives along +x from the origin through a lane |y| < 0.35 m; the
 // objects sit either side of it, first seen about 4 m ahead and left behind

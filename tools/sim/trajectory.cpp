@@ -4,10 +4,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.hpp"
+
 namespace travd::sim {
 namespace {
 
-double radians(double deg) { return deg * std::numbers::pi / 180.0; }
+double radians(double deg) { return travd::radians_from_degrees(deg); }
 
 // Drives dt_s at speed v and turn rate omega from (xy, heading).
 void advance(Eigen::Vector2d& xy, double& heading, double v, double omega, double dt_s) {

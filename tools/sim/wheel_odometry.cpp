@@ -3,10 +3,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.hpp"
+
 namespace travd::sim {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 double wrapped(double angle_rad) { return std::remainder(angle_rad, 2.0 * std::numbers::pi); }
 
@@ -41,9 +42,8 @@ CameraToMap WheelOdometry::update(const CameraToMap& true_pose) {
     const double length_factor = (1.0 + config_.scale_error) * (1.0 + config_.distance_noise_fraction * rng_.gaussian());
     position_xy_m_ += planar_rotation(heading_rad_) * local * length_factor;
     heading_rad_ += wrapped(true_heading - previous_heading) +
-                    (config_.heading_drift_deg_per_m * s +
-                     config_.heading_noise_deg_per_sqrt_m * std::sqrt(s) * rng_.gaussian()) *
-                        kDegToRad;
+                    travd::radians_from_degrees(config_.heading_drift_deg_per_m * s +
+                     config_.heading_noise_deg_per_sqrt_m * std::sqrt(s) * rng_.gaussian());
   }
   previous_true_ = true_pose;
   CameraToMap out = true_pose;

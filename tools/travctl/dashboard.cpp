@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <numbers>
 
+#include "core/angles.hpp"
+
 namespace travctl {
 namespace {
 
@@ -187,7 +189,7 @@ std::vector<std::string> info_lines(const nlohmann::json& s, const std::optional
   if (map && map->robot) {
     char line[80];
     std::snprintf(line, sizeof line, "robot    (%.2f, %.2f) m, heading %.0f deg ", map->robot->x_m, map->robot->y_m,
-                  map->robot->heading_rad * 180.0 / std::numbers::pi);
+                  travd::degrees_from_radians(map->robot->heading_rad));
     info.push_back(fit(line, kInfoWidth - 1) + heading_arrow(map->robot->heading_rad));  // the arrow: 3 bytes, 1 column
   } else {
     add("robot    -");

@@ -32,10 +32,11 @@
 #include <string>
 #include <vector>
 
+#include "core/angles.hpp"
 #include "core/error.hpp"
-#include "travd_version.h"
 #include "pose/camera_pose.hpp"
 #include "pose/odometry_datagram.hpp"
+#include "travd_version.h"
 
 namespace {
 
@@ -197,7 +198,7 @@ int main(int argc, char** argv) {
     for (std::int64_t k = 0; g_stop == 0 && (count == 0 || sent + failed < count); ++k) {
       sleep_until_monotonic_ns(start_monotonic_ns + k * period_ns);
       if (g_stop != 0) break;
-      send_pose(now_ns(stamp_clock), position_m, yaw_deg * M_PI / 180.0);
+      send_pose(now_ns(stamp_clock), position_m, travd::radians_from_degrees(yaw_deg));
     }
   } else {
     const double t0 = poses.front().time_s;
