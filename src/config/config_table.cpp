@@ -150,6 +150,8 @@ const std::array kFields = {
           "1: every column's window; 2: even columns only, odd ones copy the normal left"},
     // [grid]
     Field{TRAVD_CONFIG_KEY(grid, cell_m), closed(0.005, 0.5), "m", "edge of the cubic grid cells and map cells"},
+    Field{TRAVD_CONFIG_KEY(grid, skip_odd_rows_min_rows_per_cell), closed(0, 64), "rows",
+          "0: every point into the grid; else an odd-row point is left out where its cell spans >= this many rows"},
     // [label]
     Field{TRAVD_CONFIG_KEY(label, robot_height_m), open_closed(0.0, 5.0), "m",
           "free gap above which cells cannot touch the robot"},

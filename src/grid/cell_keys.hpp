@@ -5,6 +5,7 @@
 // Purpose: for `count` points and normals (packed xyz floats), write
 //   keys[i]  the packed cell key of point i moved into the map frame, or
 //            kNoCell when it has no cell (non-finite, or beyond the keys);
+//            kNoCell too when the footprint skip below drops it;
 //   bit i % 64 of has_cell[i / 64]   set iff keys[i] != kNoCell;
 //   bit i % 64 of normal_ok[i / 64]  set iff every coordinate of normal i is
 //            finite; bits from count on are zero.
@@ -23,6 +24,17 @@
 //   coordinate of p, and inf or NaN times anything is not finite;
 //   i_r = floor(s_r), key = u(i_x) << 42 | u(i_y) << 21 | u(i_z) with
 //   u(i) = i + kIndexBias, in [1, 2^21 - 2]: so a key is never kNoCell (0).
+//
+// The footprint skip (KeyTransform::skip_min_rows > 0 and the caller's
+// `skippable` mask): a point whose bit is set in skippable (SparseGrid sets
+// the points of odd image rows) is dropped -- key kNoCell, no has_cell bit --
+// when its surface spans at least skip_min_rows image rows per cell, i.e.
+//   cell_m f |n.p| / |p|^2 >= skip_min_rows, tested as
+//   |n_x p_x + (n_y p_y + n_z p_z)| * skip_scale >= (p_x p_x + (p_y p_y + p_z p_z)) * skip_min_rows
+// with skip_scale = float(cell_m * f), p the input point (it must be
+// relative to the camera: the camera frame) and n its normal; never when a
+// coordinate of n is not finite (ordered >=: NaN fails). A cell the surface
+// crosses in >= 4 rows still gets >= 2 rows' points from the even rows.
 //
 // Contract: both kernels give identical keys and flags for every input, NaN
 // and infinities included (tests/grid/test_cell_keys.cpp). Plain data only:
@@ -59,6 +71,8 @@ struct KeyTransform {
   float rotation[3][3] = {};  // camera to map, row-major
   float translation[3] = {};
   float inv_cell = 0.0f;  // float(1 / cell_m)
+  float skip_min_rows = 0.0f;  // footprint skip threshold in rows, 0 = off
+  float skip_scale = 0.0f;     // float(cell_m * focal length in px)
 };
 
 struct KeyBlock {
@@ -67,11 +81,13 @@ struct KeyBlock {
   std::uint64_t* normal_ok;  // (count + 63) / 64 words
 };
 
+// skippable: (count + 63) / 64 words, the points the footprint skip may drop
+// (bits from count on are ignored), or nullptr for none.
 void cell_keys_scalar(const KeyTransform& t, const float* points, const float* normals, std::size_t count,
-                      const KeyBlock& out);
+                      const std::uint64_t* skippable, const KeyBlock& out);
 
 // Defined in cell_keys_avx2.cpp; call only when the CPU has AVX2 and FMA.
 void cell_keys_avx2(const KeyTransform& t, const float* points, const float* normals, std::size_t count,
-                    const KeyBlock& out);
+                    const std::uint64_t* skippable, const KeyBlock& out);
 
 }  // namespace travd::grid_detail

@@ -22,9 +22,13 @@ static_assert(kMaxCellIndex == gd::kIndexBias - 1);
 SparseGrid::SparseGrid(const GridConfig& config, GridPath path)
     : cell_m_(config.cell_m),
       inv_cell_(static_cast<float>(1.0 / config.cell_m)),
+      skip_min_rows_(config.skip_odd_rows_min_rows_per_cell),
       simd_(path == GridPath::kSimd && cpu_has_avx2_fma()) {
   if (!(config.cell_m > 0.0) || !std::isfinite(config.cell_m)) {
     throw std::invalid_argument("grid cell_m must be a positive number");
+  }
+  if (config.skip_odd_rows_min_rows_per_cell < 0) {
+    throw std::invalid_argument("grid skip_odd_rows_min_rows_per_cell must be >= 0");
   }
   resize_table(std::size_t{1} << 14);
 }
@@ -89,19 +93,20 @@ std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, s
 }
 
 void SparseGrid::build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
-                       const CameraToMap& camera_to_map) {
+                       const CameraToMap& camera_to_map, const GridImage& image) {
   build_impl<true>(points_cam, normals_cam, camera_to_map.rotation().cast<float>(),
-                   camera_to_map.translation().cast<float>());
+                   camera_to_map.translation().cast<float>(), image);
 }
 
 void SparseGrid::build_map_frame(std::span<const Eigen::Vector3f> points_map,
                                  std::span<const Eigen::Vector3f> normals_map) {
-  build_impl<false>(points_map, normals_map, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero());
+  build_impl<false>(points_map, normals_map, Eigen::Matrix3f::Identity(), Eigen::Vector3f::Zero(), GridImage{});
 }
 
 template <bool kTransform>
 void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
-                            const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation) {
+                            const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation,
+                            const GridImage& image) {
   if (points.size() != normals.size()) throw std::invalid_argument("grid: points and normals differ in size");
   columns_.clear();
   cells_.clear();
@@ -119,7 +124,7 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
     accumulators_.clear();
   }
 
-  accumulate(points, normals, rotation, translation, kTransform);
+  accumulate(points, normals, rotation, translation, kTransform, image);
   const std::int32_t min_ix = min_ix_, max_ix = max_ix_, min_iy = min_iy_, max_iy = max_iy_;
   const std::size_t n_cells = accumulators_.size();
   if (n_cells == 0) {
@@ -198,8 +203,8 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
 }
 
 template void SparseGrid::build_impl<true>(std::span<const Eigen::Vector3f>, std::span<const Eigen::Vector3f>,
-                                           const Eigen::Matrix3f&, const Eigen::Vector3f&);
+                                           const Eigen::Matrix3f&, const Eigen::Vector3f&, const GridImage&);
 template void SparseGrid::build_impl<false>(std::span<const Eigen::Vector3f>, std::span<const Eigen::Vector3f>,
-                                            const Eigen::Matrix3f&, const Eigen::Vector3f&);
+                                            const Eigen::Matrix3f&, const Eigen::Vector3f&, const GridImage&);
 
 }  // namespace travd

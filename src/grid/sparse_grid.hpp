@@ -49,6 +49,19 @@ inline constexpr std::int32_t kMaxCellIndex = (1 << 20) - 1;
 
 struct GridConfig {
   double cell_m = 0.04;
+  // The footprint skip: a point on an odd image row is left out when its
+  // surface spans at least this many image rows per cell (cell_m f |n.p| /
+  // |p|^2, grid/cell_keys.hpp), where the even rows alone still give the cell
+  // points. 0 = off. Applies to build() given the image (camera-frame points).
+  int skip_odd_rows_min_rows_per_cell = 0;
+};
+
+// The layout of build()'s points as a depth image: row-major, width_px per
+// row (0: not an image, no footprint skip), focal_px the focal length along
+// the image's columns (fy) in pixels.
+struct GridImage {
+  std::size_t width_px = 0;
+  double focal_px = 0.0;
 };
 
 enum class GridPath : std::uint8_t {
@@ -82,10 +95,15 @@ class SparseGrid {
 
   // Replaces the grid's content with the given points (camera frame, NaN =
   // skip) and normals (camera frame, NaN = no normal) moved into the map frame.
+  // Given the image the points come from, the footprint skip (GridConfig)
+  // leaves out odd-row points: it is computed on the camera-frame points,
+  // whose origin is the camera.
   void build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
-             const CameraToMap& camera_to_map);
+             const CameraToMap& camera_to_map, const GridImage& image = {});
 
-  // Same, for points and normals already in the map frame (ground truth).
+  // Same, for points and normals already in the map frame (ground truth),
+  // without the footprint skip: they need be no image, and the skip's test
+  // needs the camera at the origin.
   void build_map_frame(std::span<const Eigen::Vector3f> points_map,
                        std::span<const Eigen::Vector3f> normals_map);
 
@@ -107,9 +125,10 @@ class SparseGrid {
  private:
   template <bool kTransform>
   void build_impl(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
-                  const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation);
+                  const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, const GridImage& image);
   void accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
-                  const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform);
+                  const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform,
+                  const GridImage& image);
 
   // Sums as x, y, z and a lane that stays zero, so that a run's sums move
   // between a cell and registers in one 16-byte copy each.
@@ -129,6 +148,7 @@ class SparseGrid {
 
   double cell_m_;
   float inv_cell_;
+  int skip_min_rows_;
   bool simd_;
   // While accumulating: the bounding box of the cells' (ix, iy), and the cell
   // of the run before the last (enter_run).

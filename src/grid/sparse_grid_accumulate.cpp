@@ -37,6 +37,27 @@ void store_sums(Accumulator& a, const Sum4& point_sum, const Sum4& normal_sum, s
   a.normals = normals;
 }
 
+// Sets bits [begin, end) of a block's bit words.
+void set_bits(std::uint64_t* words, std::size_t begin, std::size_t end) {
+  while (begin < end) {
+    const std::size_t w = begin / 64, stop = std::min(end, 64 * (w + 1)), n = stop - begin;
+    words[w] |= (n == 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << n) - 1)) << (begin % 64);
+    begin = stop;
+  }
+}
+
+// The points of block [start, start + count) on odd rows of an image
+// width_px wide: a block spans a row or two, so a loop over its row pieces.
+void odd_row_bits(std::size_t start, std::size_t count, std::size_t width_px, std::uint64_t* words) {
+  std::fill_n(words, (count + 63) / 64, std::uint64_t{0});
+  for (std::size_t i = 0; i < count;) {
+    const std::size_t pixel = start + i, row = pixel / width_px;
+    const std::size_t n = std::min(count - i, (row + 1) * width_px - pixel);
+    if (row % 2 == 1) set_bits(words, i, i + n);
+    i += n;
+  }
+}
+
 }  // namespace
 
 // The cell of a run of points starting after a run in left_cell. Noise flips
@@ -65,7 +86,8 @@ std::uint32_t SparseGrid::enter_run(std::uint64_t key, std::uint64_t left_key, s
 // in the same order as adding each point to the cell itself (a lane of a
 // vector add is the scalar IEEE add).
 void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<const Eigen::Vector3f> normals,
-                            const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform) {
+                            const Eigen::Matrix3f& rotation, const Eigen::Vector3f& translation, bool transform,
+                            const GridImage& image) {
   gd::KeyTransform kt;
   kt.transform = transform;
   for (int a = 0; a < 3; ++a) {
@@ -73,13 +95,20 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
     kt.translation[a] = translation[a];
   }
   kt.inv_cell = inv_cell_;
+  // The footprint skip needs camera-frame points laid out as an image
+  // (build(), not build_map_frame(): see sparse_grid.hpp).
+  const bool skip = transform && skip_min_rows_ > 0 && image.width_px > 0 && image.focal_px > 0.0;
+  if (skip) {
+    kt.skip_min_rows = static_cast<float>(skip_min_rows_);
+    kt.skip_scale = static_cast<float>(cell_m_ * image.focal_px);
+  }
   const auto* point_f = reinterpret_cast<const float*>(points.data());
   const auto* normal_f = reinterpret_cast<const float*>(normals.data());
   min_ix_ = min_iy_ = std::numeric_limits<std::int32_t>::max();
   max_ix_ = max_iy_ = std::numeric_limits<std::int32_t>::min();
   prev_key_ = gd::kNoCell;
   std::array<std::uint64_t, kKeyBlock> keys;
-  std::array<std::uint64_t, kKeyBlock / 64> has_cell, normal_ok;
+  std::array<std::uint64_t, kKeyBlock / 64> has_cell, normal_ok, odd_rows;
   const gd::KeyBlock out{keys.data(), has_cell.data(), normal_ok.data()};
   const auto kernel = simd_ ? gd::cell_keys_avx2 : gd::cell_keys_scalar;
   std::uint64_t run_key = gd::kNoCell;
@@ -88,7 +117,8 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
   std::uint32_t n_points = 0, n_normals = 0;
   for (std::size_t start = 0; start < points.size(); start += kKeyBlock) {
     const std::size_t count = std::min(kKeyBlock, points.size() - start);
-    kernel(kt, point_f + 3 * start, normal_f + 3 * start, count, out);
+    if (skip) odd_row_bits(start, count, image.width_px, odd_rows.data());
+    kernel(kt, point_f + 3 * start, normal_f + 3 * start, count, skip ? odd_rows.data() : nullptr, out);
     for (std::size_t w = 0; w < (count + 63) / 64; ++w) {
       const std::uint64_t normal_bits = normal_ok[w];
       const float* p_w = point_f + 3 * (start + 64 * w);

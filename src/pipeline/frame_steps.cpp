@@ -20,7 +20,8 @@ LabelStep::LabelStep(const EngineConfig& config, const Intrinsics& intrinsics)
     : grid_(config.grid),
       labeller_(config.label, config.grid.cell_m),
       drop_jump_m_at_1m_(config.normals.discontinuity_jump_m_at_1m),
-      max_step_m_(config.label.max_step_m) {
+      max_step_m_(config.label.max_step_m),
+      focal_y_px_(intrinsics.fy_px) {
   const auto pixels = static_cast<std::size_t>(intrinsics.width_px) * static_cast<std::size_t>(intrinsics.height_px);
   const std::size_t max_columns = max_columns_per_frame(config.normals, config.grid);
   grid_.reserve(pixels, max_columns);
@@ -34,7 +35,8 @@ FrameStats LabelStep::run(const NormalImage& normals, const CameraToMap& camera_
   const auto done = [observer](FrameStep step) {
     if (observer != nullptr) observer->step_done(step);
   };
-  grid_.build(normals.points_m, normals.normals, camera_to_map);
+  grid_.build(normals.points_m, normals.normals, camera_to_map,
+              GridImage{static_cast<std::size_t>(normals.width_px), focal_y_px_});
   done(FrameStep::kGrid);
   const LabelConfig& label = labeller_.config();
   if (label.distrust_truncated_columns) find_truncated_columns(normals, camera_to_map, grid_.cell_m(), truncated_);

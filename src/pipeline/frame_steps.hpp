@@ -91,6 +91,7 @@ class LabelStep {
   std::vector<TruncatedColumn> truncated_;
   double drop_jump_m_at_1m_;
   double max_step_m_;
+  double focal_y_px_;  // the grid's footprint skip counts image rows
 };
 
 // The fused map as the method configures it (Engine and the daemon's fuse

@@ -32,6 +32,7 @@ void check_defaults(const TravdConfig& c) {
   CHECK(c.normals.min_depth_m == d.normals.min_depth_m);
   CHECK(c.normals.max_depth_m == d.normals.max_depth_m);
   CHECK(c.grid.cell_m == d.grid.cell_m);
+  CHECK(c.grid.skip_odd_rows_min_rows_per_cell == d.grid.skip_odd_rows_min_rows_per_cell);
   CHECK(c.label.robot_height_m == d.label.robot_height_m);
   CHECK(c.label.max_step_m == d.label.max_step_m);
   CHECK(c.label.step_radius_m == d.label.step_radius_m);
@@ -59,6 +60,7 @@ TEST_CASE("values given override defaults, the rest stay", "[config]") {
   const TravdConfig c = travd::parse_config(
       "[grid]\n"
       "cell_m = 0.05\n"
+      "skip_odd_rows_min_rows_per_cell = 4\n"
       "[label]\n"
       "max_step_m = 0.08\n"
       "robot_height_m = 1   # an integer is fine for a float key\n"
@@ -69,6 +71,7 @@ TEST_CASE("values given override defaults, the rest stay", "[config]") {
       "max_time_difference_s = 0.02\n",
       kSource);
   CHECK(c.grid.cell_m == 0.05);
+  CHECK(c.grid.skip_odd_rows_min_rows_per_cell == 4);
   CHECK(c.label.max_step_m == 0.08);
   CHECK(c.label.robot_height_m == 1.0);
   CHECK(c.label.slope_filter_arm_cells == 2);
@@ -114,6 +117,8 @@ TEST_CASE("out-of-range values are refused with the range", "[config]") {
   const std::vector<Case> cases = {
       {"grid", "cell_m", "0.6", "[0.005, 0.5]"},
       {"grid", "cell_m", "0.004", "[0.005, 0.5]"},
+      {"grid", "skip_odd_rows_min_rows_per_cell", "65", "[0, 64]"},
+      {"grid", "skip_odd_rows_min_rows_per_cell", "-1", "[0, 64]"},
       {"label", "max_slope_deg", "0", "(0.0, 89.0]"},
       {"label", "max_slope_deg", "90", "(0.0, 89.0]"},
       {"label", "max_step_m", "-0.1", "(0.0, 1.0]"},
@@ -173,6 +178,7 @@ TEST_CASE("to_toml writes every key and reads back to the same values", "[config
   c.normals.window_m = 0.07;
   c.normals.max_half_window_px = 9;
   c.grid.cell_m = 0.03;
+  c.grid.skip_odd_rows_min_rows_per_cell = 5;
   c.label.max_slope_deg = 20.5;
   c.label.min_points_per_cell = 3;
   c.fuse.unknown_band = 0.05;
@@ -187,15 +193,16 @@ TEST_CASE("to_toml writes every key and reads back to the same values", "[config
   CHECK(back.normals.window_m == 0.07);
   CHECK(back.normals.max_half_window_px == 9);
   CHECK(back.grid.cell_m == 0.03);
+  CHECK(back.grid.skip_odd_rows_min_rows_per_cell == 5);
   CHECK(back.label.max_slope_deg == 20.5);
   CHECK(back.label.min_points_per_cell == 3);
   CHECK(back.fuse.unknown_band == 0.05);
   CHECK(back.replay.max_gravity_disagreement_deg == 1.0 / 3.0);
   CHECK(travd::to_toml(back) == text);
-  // Engine: 23 numeric keys (normals.evaluate_every_nth_row / _column the latest) plus the
+  // Engine: 24 numeric keys (grid.skip_odd_rows_min_rows_per_cell the latest) plus the
   // two label switches and fuse.height_rules; daemon tables: 67 more (with [pose]'s three
   // odometry plausibility limits); [odometry]: 28 (normal_keep_stage_within_deg the latest).
-  CHECK(travd::config_keys().size() == 121);
+  CHECK(travd::config_keys().size() == 122);
 }
 
 TEST_CASE("to_toml escapes every control character a string can hold, DEL included", "[config]") {

@@ -77,8 +77,8 @@ TEST_CASE("cell keys: the AVX2 kernel matches the scalar reference exactly", "[g
         const auto points = random_triples(rng, count), normals = random_triples(rng, count);
         const gd::KeyTransform t = random_transform(rng, transform);
         Keys a(count), b(count);
-        gd::cell_keys_scalar(t, points.data(), normals.data(), count, a.block());
-        gd::cell_keys_avx2(t, points.data(), normals.data(), count, b.block());
+        gd::cell_keys_scalar(t, points.data(), normals.data(), count, nullptr, a.block());
+        gd::cell_keys_avx2(t, points.data(), normals.data(), count, nullptr, b.block());
         INFO("count " << count << " transform " << transform << " trial " << trial);
         REQUIRE(a.keys == b.keys);
         REQUIRE(a.has_cell == b.has_cell);
@@ -95,7 +95,7 @@ TEST_CASE("cell keys: the reference computes the Eigen product the grid used bef
   for (int trial = 0; trial < 20; ++trial) {
     const gd::KeyTransform t = random_transform(rng, true);
     Keys k(count);
-    gd::cell_keys_scalar(t, points.data(), normals.data(), count, k.block());
+    gd::cell_keys_scalar(t, points.data(), normals.data(), count, nullptr, k.block());
     Eigen::Matrix3f r;
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) r(a, b) = t.rotation[a][b];
