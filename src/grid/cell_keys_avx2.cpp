@@ -128,12 +128,14 @@ void cell_keys_avx2(const KeyTransform& kt, const float* points, const float* no
   // The transform test hoisted out of the loop (keys8 is inlined in both).
   if (kt.transform) {
     for (; i + 8 <= count; i += 8) {
-      const unsigned cell_bits = keys8(true, c, points + 3 * i, normals + 3 * i, skip_bits(i), out.keys + i, &normal_bits);
+      const unsigned cell_bits =
+          keys8(true, c, points + 3 * i, normals + 3 * i, skip_bits(i), out.keys + i, &normal_bits);
       put(i, cell_bits, normal_bits);
     }
   } else {
     for (; i + 8 <= count; i += 8) {
-      const unsigned cell_bits = keys8(false, c, points + 3 * i, normals + 3 * i, skip_bits(i), out.keys + i, &normal_bits);
+      const unsigned cell_bits =
+          keys8(false, c, points + 3 * i, normals + 3 * i, skip_bits(i), out.keys + i, &normal_bits);
       put(i, cell_bits, normal_bits);
     }
   }
