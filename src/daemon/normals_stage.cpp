@@ -1,11 +1,13 @@
 #include "daemon/normals_stage.hpp"
 
 #include <chrono>
-#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "core/error.hpp"
 #include "travd/travd_shm.h"
@@ -19,6 +21,18 @@ NormalsStep make_step(const NormalsConfig& config, const Intrinsics& intrinsics)
   } catch (const std::invalid_argument& e) {
     throw InputError("[normals]", std::string("unusable for this camera: ") + e.what());
   }
+}
+
+// Pixels with depth: positive and finite, i.e. 0 < d <= FLT_MAX (NaN fails
+// both tests). Written without a branch so that it vectorises: the
+// short-circuit form (d > 0 && isfinite(d)) compiled to a scalar loop whose
+// branch mispredicts at every depth hole, ~0.2 ms a 640x480 frame (9 % of
+// the normals thread on the live path, perf 2026-12-24), ~10x this.
+std::size_t count_valid_depth(const std::vector<float>& depth_m) {
+  constexpr float kLargest = std::numeric_limits<float>::max();
+  std::uint32_t valid = 0;  // a depth image has far fewer than 2^32 pixels
+  for (const float d : depth_m) valid += static_cast<std::uint32_t>((d > 0.0f) & (d <= kLargest));
+  return valid;
 }
 
 }  // namespace
@@ -41,8 +55,7 @@ void NormalsStage::run(PipelineState& pipeline) {
     if (!index) continue;
     FrameSlot& slot = pipeline.pool.slot(*index);
     const std::int64_t start_ns = monotonic_now_ns();
-    std::size_t valid = 0;
-    for (const float d : slot.depth.depth_m) valid += (d > 0.0f && std::isfinite(d)) ? 1u : 0u;
+    const std::size_t valid = count_valid_depth(slot.depth.depth_m);
     slot.valid_depth_pixels = valid;
     if (static_cast<double>(valid) < kMinValidDepthFraction * static_cast<double>(slot.depth.depth_m.size())) {
       slot.degraded_bits |= TRAVD_SHM_DEGRADED_TRUNCATED_VIEW;

@@ -27,6 +27,38 @@ __m256 gather(const float* records, __m256i base, int offset, __m256 mask) {
                                   mask, 4);
 }
 
+// Samples ahead whose model records are prefetched. Without it the kernel
+// waits on its first gather of each record (perf, 2026-12-24: ~45 % of its
+// time on the mz gather): the model (~1.8 MB at 640x480, stride 2) is mostly
+// not in L2 when a pass reaches it. 32..128 measured alike (travd odometry on
+// a simulated sequence: 1.1 ms a frame against 1.7 without).
+constexpr std::size_t kPrefetchAhead = 64;
+
+// Projects samples [s, s + 8) as the loop will and prefetches the records
+// they land on: no effect on any result, only on when the lines arrive.
+void prefetch_model(const KernelInput& in, std::size_t s, const __m256 (&r)[3][3], __m256 t0, __m256 t1,
+                    __m256 t2) {
+  const __m256 px = _mm256_loadu_ps(in.px + s), py = _mm256_loadu_ps(in.py + s), pz = _mm256_loadu_ps(in.pz + s);
+  const __m256 qx = _mm256_fmadd_ps(r[0][0], px, _mm256_fmadd_ps(r[0][1], py, _mm256_fmadd_ps(r[0][2], pz, t0)));
+  const __m256 qy = _mm256_fmadd_ps(r[1][0], px, _mm256_fmadd_ps(r[1][1], py, _mm256_fmadd_ps(r[1][2], pz, t1)));
+  const __m256 qz = _mm256_fmadd_ps(r[2][0], px, _mm256_fmadd_ps(r[2][1], py, _mm256_fmadd_ps(r[2][2], pz, t2)));
+  const __m256 inv_z = _mm256_div_ps(_mm256_set1_ps(1.0f), qz);
+  const __m256 u = _mm256_fmadd_ps(_mm256_mul_ps(_mm256_set1_ps(in.fx), qx), inv_z, _mm256_set1_ps(in.cx + 0.5f));
+  const __m256 v = _mm256_fmadd_ps(_mm256_mul_ps(_mm256_set1_ps(in.fy), qy), inv_z, _mm256_set1_ps(in.cy + 0.5f));
+  // Clamped into the image (NaN -> 0): a prefetch never faults, but an index
+  // far outside would only waste the line.
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 uc = _mm256_min_ps(_mm256_max_ps(u, zero), _mm256_set1_ps(static_cast<float>(in.width - 1)));
+  const __m256 vc = _mm256_min_ps(_mm256_max_ps(v, zero), _mm256_set1_ps(static_cast<float>(in.height - 1)));
+  const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(vc), _mm256_set1_epi32(in.width)),
+                                         _mm256_cvttps_epi32(uc));
+  alignas(32) int at[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(at), index);
+  for (const int i : at) {
+    _mm_prefetch(reinterpret_cast<const char*>(in.records + 6 * static_cast<std::ptrdiff_t>(i)), _MM_HINT_T0);
+  }
+}
+
 }  // namespace
 
 void accumulate_avx2(const KernelInput& in, KernelSums& out) {
@@ -61,6 +93,7 @@ void accumulate_avx2(const KernelInput& in, KernelSums& out) {
     __m256 aw = zero, ar2 = zero, aq = zero, an = zero;
     const std::size_t end = count < begin + kBlock ? count : begin + kBlock;
     for (std::size_t s = begin; s < end; s += 8) {  // reserve() pads the arrays to 8
+      if (s + kPrefetchAhead + 8 <= count) prefetch_model(in, s + kPrefetchAhead, r, t0, t1, t2);
       __m256 ok = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(end - s)), lanes));
       const __m256 px = _mm256_loadu_ps(in.px + s), py = _mm256_loadu_ps(in.py + s),
                    pz = _mm256_loadu_ps(in.pz + s);
