@@ -28,8 +28,8 @@ if [[ $source == kinect && ( $width != 640 || $height != 480 || $pose == replay 
   exit 2
 fi
 work=$(mktemp -d /tmp/travd-bench.XXXXXX)
-trap 'kill $travd_pid 2>/dev/null || true; rm -rf "$work"' EXIT
-travd_pid=""
+trap 'kill $travd_pid $listener_pid 2>/dev/null || true; rm -rf "$work"' EXIT
+travd_pid="" listener_pid=""
 
 "$build/tools/sim/travd-sim" --scene catacomb --width "$width" --height "$height" --frames 150 \
   --no-ground-truth --out "$work/seq" >/dev/null
@@ -59,6 +59,15 @@ socket_path = "$work/status.sock"
 source = "$pose"
 camera_z_m = 0.55
 TOML
+# A listener on the UDP port, as a motor controller would be: without one,
+# every datagram comes back from loopback as an ICMP "port unreachable" that
+# the fusion thread's sends pay for (about half its kernel time), which a
+# controller on the robot's network would not cost. At nice 19, so it does not
+# delay the pipeline's threads on a small machine. UDP_LISTENER=0 leaves it out.
+if [[ ${UDP_LISTENER:-1} != 0 ]]; then
+  nice -n 19 "$build/tools/travd-udp-recv/travd-udp-recv" --port 47299 --bind 127.0.0.1 >/dev/null 2>&1 &
+  listener_pid=$!
+fi
 env "${env[@]}" "$build/src/app/travd" run --config "$work/bench.toml" 2>"$work/travd.log" &
 travd_pid=$!
 sleep "$duration"
