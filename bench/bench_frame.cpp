@@ -43,8 +43,10 @@ void BM_StageTraversability(benchmark::State& state) {
   travd::Labeller labeller(travd::LabelConfig{}, 0.04);
   travd::FrameLabels labels;
   travd::TraversabilityMap map(travd::FuseConfig{}, 0.04);
+  // The image, as the label stage passes it, so the footprint skip runs as in the daemon.
+  const travd::GridImage image{static_cast<std::size_t>(normals.width_px), f.intrinsics.fy_px};
   for (auto _ : state) {
-    grid.build(normals.points_m, normals.normals, f.camera_to_map);
+    grid.build(normals.points_m, normals.normals, f.camera_to_map, image);
     labeller.label(grid, f.camera_to_map.translation(), labels);
     map.integrate(labels);
     benchmark::DoNotOptimize(labels.columns.data());

@@ -40,6 +40,22 @@ void BM_GridTravd(benchmark::State& state) {
   state.counters["cells"] = static_cast<double>(grid.cells().size());
 }
 
+// The same points as the label stage builds them: with the image, so odd
+// rows' points are left out where a cell spans >= 4 rows (the footprint skip,
+// grid.skip_odd_rows_min_rows_per_cell); BM_GridTravd keeps every point, like
+// the paper's structure below.
+void BM_GridTravdFootprintSkip(benchmark::State& state) {
+  const Frame& f = frame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  travd::SparseGrid grid(travd::GridConfig{0.04});
+  grid.reserve(f.normals.points_m.size(), 300 * 300);
+  const travd::GridImage image{static_cast<std::size_t>(f.normals.width_px), f.synthetic.intrinsics.fy_px};
+  for (auto _ : state) {
+    grid.build(f.normals.points_m, f.normals.normals, f.synthetic.camera_to_map, image);
+    benchmark::DoNotOptimize(grid.cells().data());
+  }
+  state.counters["cells"] = static_cast<double>(grid.cells().size());
+}
+
 // The paper's structure, as described in III-C.
 struct PaperCell {
   Eigen::Vector3f point_sum = Eigen::Vector3f::Zero();
@@ -80,5 +96,6 @@ void BM_GridPaperUnorderedMapOfMap(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_GridTravd)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridTravdFootprintSkip)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GridPaperUnorderedMapOfMap)->Args({640, 480})->Args({320, 240})->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
