@@ -66,12 +66,34 @@ fi
   not_run "no linux-image-6.1.0-*-amd64 kernel obtainable (apt-cache depends linux-image-amd64 / apt-get download failed; run apt-get update)"
 echo "kernel: $(cat "$kernel_dir/package") ($kernel_dir)"
 
+# kvm_boots: whether this kernel starts under KVM here. /dev/kvm can be there
+# and still hang a guest right after the kernel is decompressed (seen on a
+# nested-virtualisation host whose KVM hides SSE3: "host doesn't support
+# requested feature: CPUID.01H:ECX.pni", then silence until the timeout), so
+# the kernel is booted once without an initramfs: with a working KVM it prints
+# its banner and panics (no root) within a second or two.
+kvm_boots() {
+  [[ -r /dev/kvm && -w /dev/kvm ]] || return 1
+  local probe
+  probe="$(timeout -k 5 20 "$qemu" -nographic -m 256M -smp 1 -no-reboot -accel kvm -nic none \
+    -kernel "$kernel_dir/vmlinuz" -append 'console=ttyS0 panic=-1' </dev/null 2>&1 || true)"
+  grep -q 'Linux version' <<<"$probe"
+}
+
 # vm_boot MEMORY INITRAMFS CMDLINE LOG: boots $kernel_dir/vmlinuz under qemu
-# ($qemu, $smp CPUs, KVM when usable, else TCG) for at most $timeout_s, the
-# serial console to LOG and, cleaned, to LOG.txt; sets qemu_rc.
+# ($qemu, $smp CPUs, KVM when it boots the kernel, else TCG; TRAVD_VM_ACCEL
+# forces one) for at most $timeout_s, the serial console to LOG and, cleaned,
+# to LOG.txt; sets qemu_rc.
 vm_boot() {
-  local memory=$1 initramfs=$2 cmdline=$3 log=$4 accel=tcg
-  [[ -r /dev/kvm && -w /dev/kvm ]] && accel=kvm
+  local memory=$1 initramfs=$2 cmdline=$3 log=$4 accel=${TRAVD_VM_ACCEL:-}
+  if [[ -z "$accel" ]]; then
+    accel=tcg
+    if kvm_boots; then
+      accel=kvm
+    elif [[ -e /dev/kvm ]]; then
+      echo "KVM does not boot the kernel on this host (no banner within 20 s): TCG"
+    fi
+  fi
   echo "booting qemu ($accel, $smp CPUs, timeout ${timeout_s}s), serial log $log"
   set +e
   timeout -k 10 "$timeout_s" "$qemu" -nographic -m "$memory" -smp "$smp" -no-reboot -accel "$accel" -nic none \
