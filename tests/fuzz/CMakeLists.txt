@@ -61,6 +61,7 @@ travd_fuzz(status_request SOURCES src/status/status_server.cpp LIBS nlohmann_jso
 # The config needs one validation function each of normals.cpp and
 # shm_map.cpp, and what those files reference.
 travd_fuzz(config SOURCES src/config/config.cpp src/config/config_table.cpp src/core/axis_permutation.cpp
+  src/core/value_range.cpp
   src/shm/shm_map.cpp
   SOURCES_OF travd_fuse travd_normals
   LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json travd_version)
