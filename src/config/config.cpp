@@ -2,8 +2,6 @@
 #include "config/config.hpp"
 
 #include <algorithm>
-#include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +20,7 @@
 
 #include "config/config_table.hpp"
 #include "core/error.hpp"
+#include "core/value_range.hpp"
 
 namespace travd {
 namespace {

@@ -11,6 +11,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "core/value_range.hpp"
+
 namespace travd::config_table {
 namespace {
 

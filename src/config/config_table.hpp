@@ -74,6 +74,4 @@ std::span<const Relation> relations();
 // `travd check-config`), e.g. daemon.source = "replay" needs replay.sequence_dir.
 std::span<const Relation> daemon_relations();
 
-using travd::format_number;  // core/value_range.hpp: the relations' messages use it too
-
 }  // namespace travd::config_table

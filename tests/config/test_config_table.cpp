@@ -16,6 +16,7 @@
 
 #include "config/config.hpp"
 #include "config/config_table.hpp"
+#include "core/value_range.hpp"
 #include "io/test_files.hpp"
 
 using Catch::Matchers::Contains;
@@ -46,7 +47,7 @@ bool is_integer(const Field& field) {
 // The text a value is written as in the generated file.
 std::string value_text(const Field& field, double value) {
   if (is_integer(field)) return std::to_string(static_cast<long long>(value));
-  return travd::config_table::format_number(value);
+  return travd::format_number(value);
 }
 
 // The range as the loader prints it in its refusal.
@@ -148,7 +149,7 @@ TEST_CASE("the generated values read back exactly (nearest doubles survive the T
   // shortest text and the TOML reader keep every bit, subnormals included.
   for (const double v : {0.0, 0.005, 0.01, 1.0, -5.0, 9.0}) {
     for (const double beyond : {std::nextafter(v, -1e9), std::nextafter(v, 1e9)}) {
-      const std::string text = travd::config_table::format_number(beyond);
+      const std::string text = travd::format_number(beyond);
       INFO(text);
       CHECK(travd::parse_config("[pose]\ncamera_x_m = " + text + "\n", kSource).pose.mount.camera_x_m == beyond);
     }
