@@ -34,22 +34,56 @@ __m256 gather(const float* records, __m256i base, int offset, __m256 mask) {
 // a simulated sequence: 1.1 ms a frame against 1.7 without).
 constexpr std::size_t kPrefetchAhead = 64;
 
+// The transform and projection of the samples, constant for a pass.
+struct Projection {
+  __m256 r[3][3];
+  __m256 t[3];
+  __m256 fx, fy, cx, cy;
+};
+
+Projection projection_of(const KernelInput& in) {
+  Projection c;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) c.r[a][b] = _mm256_set1_ps(in.rotation[a][b]);
+    c.t[a] = _mm256_set1_ps(in.translation[a]);
+  }
+  c.fx = _mm256_set1_ps(in.fx);
+  c.fy = _mm256_set1_ps(in.fy);
+  c.cx = _mm256_set1_ps(in.cx);
+  c.cy = _mm256_set1_ps(in.cy);
+  return c;
+}
+
+// Samples [s, s + 8) moved into the model's frame (q) and projected into its
+// image (u, v: the pixel is (int(u), int(v))), in the scalar reference's
+// order of operations.
+struct Projected {
+  __m256 qx, qy, qz, u, v;
+};
+
+Projected project(const Projection& c, const KernelInput& in, std::size_t s) {
+  const __m256 px = _mm256_loadu_ps(in.px + s), py = _mm256_loadu_ps(in.py + s), pz = _mm256_loadu_ps(in.pz + s);
+  const auto& r = c.r;
+  Projected p;
+  p.qx = _mm256_fmadd_ps(r[0][0], px, _mm256_fmadd_ps(r[0][1], py, _mm256_fmadd_ps(r[0][2], pz, c.t[0])));
+  p.qy = _mm256_fmadd_ps(r[1][0], px, _mm256_fmadd_ps(r[1][1], py, _mm256_fmadd_ps(r[1][2], pz, c.t[1])));
+  p.qz = _mm256_fmadd_ps(r[2][0], px, _mm256_fmadd_ps(r[2][1], py, _mm256_fmadd_ps(r[2][2], pz, c.t[2])));
+  const __m256 inv_z = _mm256_div_ps(_mm256_set1_ps(1.0f), p.qz);
+  const __m256 half = _mm256_set1_ps(0.5f);
+  p.u = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(c.fx, p.qx), inv_z), c.cx), half);
+  p.v = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(c.fy, p.qy), inv_z), c.cy), half);
+  return p;
+}
+
 // Projects samples [s, s + 8) as the loop will and prefetches the records
 // they land on: no effect on any result, only on when the lines arrive.
-void prefetch_model(const KernelInput& in, std::size_t s, const __m256 (&r)[3][3], __m256 t0, __m256 t1,
-                    __m256 t2) {
-  const __m256 px = _mm256_loadu_ps(in.px + s), py = _mm256_loadu_ps(in.py + s), pz = _mm256_loadu_ps(in.pz + s);
-  const __m256 qx = _mm256_fmadd_ps(r[0][0], px, _mm256_fmadd_ps(r[0][1], py, _mm256_fmadd_ps(r[0][2], pz, t0)));
-  const __m256 qy = _mm256_fmadd_ps(r[1][0], px, _mm256_fmadd_ps(r[1][1], py, _mm256_fmadd_ps(r[1][2], pz, t1)));
-  const __m256 qz = _mm256_fmadd_ps(r[2][0], px, _mm256_fmadd_ps(r[2][1], py, _mm256_fmadd_ps(r[2][2], pz, t2)));
-  const __m256 inv_z = _mm256_div_ps(_mm256_set1_ps(1.0f), qz);
-  const __m256 u = _mm256_fmadd_ps(_mm256_mul_ps(_mm256_set1_ps(in.fx), qx), inv_z, _mm256_set1_ps(in.cx + 0.5f));
-  const __m256 v = _mm256_fmadd_ps(_mm256_mul_ps(_mm256_set1_ps(in.fy), qy), inv_z, _mm256_set1_ps(in.cy + 0.5f));
+void prefetch_model(const Projection& c, const KernelInput& in, std::size_t s) {
+  const Projected p = project(c, in, s);
   // Clamped into the image (NaN -> 0): a prefetch never faults, but an index
   // far outside would only waste the line.
   const __m256 zero = _mm256_setzero_ps();
-  const __m256 uc = _mm256_min_ps(_mm256_max_ps(u, zero), _mm256_set1_ps(static_cast<float>(in.width - 1)));
-  const __m256 vc = _mm256_min_ps(_mm256_max_ps(v, zero), _mm256_set1_ps(static_cast<float>(in.height - 1)));
+  const __m256 uc = _mm256_min_ps(_mm256_max_ps(p.u, zero), _mm256_set1_ps(static_cast<float>(in.width - 1)));
+  const __m256 vc = _mm256_min_ps(_mm256_max_ps(p.v, zero), _mm256_set1_ps(static_cast<float>(in.height - 1)));
   const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(vc), _mm256_set1_epi32(in.width)),
                                          _mm256_cvttps_epi32(uc));
   alignas(32) int at[8];
@@ -63,13 +97,8 @@ void prefetch_model(const KernelInput& in, std::size_t s, const __m256 (&r)[3][3
 
 void accumulate_avx2(const KernelInput& in, KernelSums& out) {
   const float* records = in.records;
-  __m256 r[3][3];
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b) r[a][b] = _mm256_set1_ps(in.rotation[a][b]);
-  const __m256 t0 = _mm256_set1_ps(in.translation[0]), t1 = _mm256_set1_ps(in.translation[1]),
-               t2 = _mm256_set1_ps(in.translation[2]);
-  const __m256 fx = _mm256_set1_ps(in.fx), fy = _mm256_set1_ps(in.fy);
-  const __m256 cx = _mm256_set1_ps(in.cx), cy = _mm256_set1_ps(in.cy), half = _mm256_set1_ps(0.5f);
+  const Projection projection = projection_of(in);
+  const auto& r = projection.r;
   const __m256 width = _mm256_set1_ps(static_cast<float>(in.width));
   const __m256 height = _mm256_set1_ps(static_cast<float>(in.height));
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
@@ -93,16 +122,9 @@ void accumulate_avx2(const KernelInput& in, KernelSums& out) {
     __m256 aw = zero, ar2 = zero, aq = zero, an = zero;
     const std::size_t end = count < begin + kBlock ? count : begin + kBlock;
     for (std::size_t s = begin; s < end; s += 8) {  // reserve() pads the arrays to 8
-      if (s + kPrefetchAhead + 8 <= count) prefetch_model(in, s + kPrefetchAhead, r, t0, t1, t2);
+      if (s + kPrefetchAhead + 8 <= count) prefetch_model(projection, in, s + kPrefetchAhead);
       __m256 ok = _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(end - s)), lanes));
-      const __m256 px = _mm256_loadu_ps(in.px + s), py = _mm256_loadu_ps(in.py + s),
-                   pz = _mm256_loadu_ps(in.pz + s);
-      const __m256 qx = _mm256_fmadd_ps(r[0][0], px, _mm256_fmadd_ps(r[0][1], py, _mm256_fmadd_ps(r[0][2], pz, t0)));
-      const __m256 qy = _mm256_fmadd_ps(r[1][0], px, _mm256_fmadd_ps(r[1][1], py, _mm256_fmadd_ps(r[1][2], pz, t1)));
-      const __m256 qz = _mm256_fmadd_ps(r[2][0], px, _mm256_fmadd_ps(r[2][1], py, _mm256_fmadd_ps(r[2][2], pz, t2)));
-      const __m256 inv_z = _mm256_div_ps(one, qz);
-      const __m256 u = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fx, qx), inv_z), cx), half);
-      const __m256 v = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(fy, qy), inv_z), cy), half);
+      const auto [qx, qy, qz, u, v] = project(projection, in, s);
       ok = _mm256_and_ps(ok, _mm256_cmp_ps(qz, zero, _CMP_GT_OQ));
       ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(v, zero, _CMP_GE_OQ)));
       ok = _mm256_and_ps(ok, _mm256_and_ps(_mm256_cmp_ps(u, width, _CMP_LT_OQ), _mm256_cmp_ps(v, height, _CMP_LT_OQ)));
