@@ -61,8 +61,6 @@ void gather_samples(const NormalImage& frame, int stride_px, const LocalNormals&
   out.count = count;
 }
 
-namespace odometry_detail {}  // namespace odometry_detail
-
 void accumulate_point_to_plane(const SampleSet& samples, const KeyframeModel& model,
                                const Eigen::Isometry3d& keyframe_from_current, const AssociationLimits& limits,
                                PointToPlaneSums& out, PointToPlanePath path) {
