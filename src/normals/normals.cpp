@@ -29,6 +29,7 @@ static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "kernels write packe
 namespace {
 
 constexpr double kTwoPow53 = 9007199254740992.0;
+constexpr double kTwoPow31 = 2147483648.0;
 constexpr double kInvQuantum = 1.0 / kPointQuantumM;
 static_assert(kInvQuantum == 8192.0, "the quantum must be a power of two so scaling is exact");
 
@@ -125,7 +126,10 @@ void check_config(const NormalsConfig& c, const Intrinsics& k) {
   const double q = std::ceil(std::max({1.0, max_dx, max_dy}) * c.max_depth_m * kInvQuantum) + 1.0;
   const double window_px = std::pow(2.0 * c.max_half_window_px + 1.0, 2.0);
   const double pixels = static_cast<double>(k.width_px) * k.height_px;
-  if (window_px * window_px * q * q >= kTwoPow53 || pixels * q * q >= kTwoPow53) {
+  // The AVX2 kernel keeps the P channels modulo 2^32 (normals_kernel.hpp,
+  // kSimdEntryDoubles): a window's |P_a| <= n q must stay below 2^31
+  // (1089 * 81921 = 8.9e7 with the hard limits).
+  if (window_px * window_px * q * q >= kTwoPow53 || pixels * q * q >= kTwoPow53 || window_px * q >= kTwoPow31) {
     reject("field of view, max_depth_m and max_half_window_px too large for exact integral images");
   }
 }
@@ -216,9 +220,12 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   // Pads on both sides (normals_kernel.hpp), and room for the AVX2 kernel's
   // 8-pixel steps past the last column.
   k.ring_row_entries = nd::kRingPadEntries + ((w + 1 + nd::kRingPadEntries + 7) / 8) * 8 + 8;
+  // The AVX2 kernel's entries are one cache line (kSimdEntryDoubles), the
+  // scalar kernel's 1.5 (kEntryDoubles).
+  const int entry_doubles = simd ? nd::kSimdEntryDoubles : nd::kEntryDoubles;
   m.ring = AlignedArray<double>(static_cast<std::size_t>(k.ring_rows) * static_cast<std::size_t>(k.ring_row_entries) *
-                                nd::kEntryDoubles);
-  k.ring = m.ring.data() + static_cast<std::ptrdiff_t>(nd::kRingPadEntries) * nd::kEntryDoubles;
+                                static_cast<std::size_t>(entry_doubles));
+  k.ring = m.ring.data() + static_cast<std::ptrdiff_t>(nd::kRingPadEntries) * entry_doubles;
   if (simd) {
     k.padded_row_floats = ((nd::kRowPadFloats + w + 16 + 7) / 8) * 8;
     m.padded_rows = AlignedArray<float>(2 * static_cast<std::size_t>(k.padded_row_floats));

@@ -37,7 +37,7 @@ class Avx2Kernel {
 
   void run() {
     double* first = ring_slot(k_, 0);
-    const Index first_doubles = k_.ring_row_entries * kEntryDoubles;
+    const Index first_doubles = k_.ring_row_entries * kSimdEntryDoubles;
     for (Index i = 0; i < first_doubles; i += 4) _mm256_store_pd(first + i, _mm256_setzero_pd());
 
     // Padded depth rows r and r + 1 around the integral row being built, and
@@ -128,58 +128,69 @@ class Avx2Kernel {
     const __m128 max_depth = _mm_set1_ps(k_.max_depth_f);
     const __m256d row_yq = _mm256_set1_pd(k_.row_yq[r]);
     const __m256d inv_quantum = _mm256_set1_pd(8192.0);
-    const __m256d one = _mm256_set1_pd(1.0);
-    __m256d acc0 = _mm256_setzero_pd();
-    __m256d acc1 = _mm256_setzero_pd();
-    __m256d acc2 = _mm256_setzero_pd();
+    Prefix acc{_mm256_setzero_pd(), _mm_setzero_pd(), _mm_setzero_si128()};
     for (int u = 0; u < k_.width_px; u += 4) {
       const __m128 zf = _mm_loadu_ps(depth_row + u);
       const __m128 valid_f = _mm_and_ps(_mm_cmp_ps(zf, min_depth, _CMP_GE_OQ), _mm_cmp_ps(zf, max_depth, _CMP_LE_OQ));
       const __m256d valid = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_castps_si128(valid_f)));
       const __m256d zd = _mm256_cvtps_pd(zf);
-      __m256d x = _mm256_and_pd(round_half_even(_mm256_mul_pd(_mm256_loadu_pd(k_.col_xq + u), zd)), valid);
-      __m256d y = _mm256_and_pd(round_half_even(_mm256_mul_pd(row_yq, zd)), valid);
-      __m256d z = _mm256_and_pd(round_half_even(_mm256_mul_pd(zd, inv_quantum)), valid);
-      __m256d n = _mm256_and_pd(one, valid);
+      const __m256d x = _mm256_and_pd(round_half_even(_mm256_mul_pd(_mm256_loadu_pd(k_.col_xq + u), zd)), valid);
+      const __m256d y = _mm256_and_pd(round_half_even(_mm256_mul_pd(row_yq, zd)), valid);
+      const __m256d z = _mm256_and_pd(round_half_even(_mm256_mul_pd(zd, inv_quantum)), valid);
       __m256d xx = _mm256_mul_pd(x, x);
       __m256d xy = _mm256_mul_pd(x, y);
       __m256d xz = _mm256_mul_pd(x, z);
       __m256d yy = _mm256_mul_pd(y, y);
-      __m256d yz = _mm256_mul_pd(y, z);
-      __m256d zz = _mm256_mul_pd(z, z);
-      __m256d edges = _mm256_cvtps_pd(_mm_loadu_ps(k_.edge_row + u));
-      __m256d spare = _mm256_setzero_pd();
-      transpose4(x, y, z, n);
+      const __m256d yz = _mm256_mul_pd(y, z);
+      const __m256d zz = _mm256_mul_pd(z, z);
+      // x, y, z are integers below 2^17 in magnitude: the conversions are exact.
+      __m128i ix = _mm256_cvtpd_epi32(x);
+      __m128i iy = _mm256_cvtpd_epi32(y);
+      __m128i iz = _mm256_cvtpd_epi32(z);
+      __m128i ic = _mm_add_epi32(_mm_and_si128(_mm_castps_si128(valid_f), _mm_set1_epi32(1)),
+                                 _mm_slli_epi32(_mm_cvttps_epi32(_mm_loadu_ps(k_.edge_row + u)), 12));
+      static_assert(kSimdEdgeWeight == 1 << 12);
       transpose4(xx, xy, xz, yy);
-      transpose4(yz, zz, edges, spare);
-      Index at = static_cast<Index>(u + 1) * kEntryDoubles;
-      accumulate(prev, out, at, x, xx, yz, acc0, acc1, acc2);
-      accumulate(prev, out, at + kEntryDoubles, y, xy, zz, acc0, acc1, acc2);
-      accumulate(prev, out, at + 2 * kEntryDoubles, z, xz, edges, acc0, acc1, acc2);
-      accumulate(prev, out, at + 3 * kEntryDoubles, n, yy, spare, acc0, acc1, acc2);
+      transpose4(ix, iy, iz, ic);
+      const __m256d yz_zz_02 = _mm256_unpacklo_pd(yz, zz);  // yz0 zz0 yz2 zz2
+      const __m256d yz_zz_13 = _mm256_unpackhi_pd(yz, zz);
+      double* at = out + static_cast<Index>(u + 1) * kSimdEntryDoubles;
+      const double* above = prev + static_cast<Index>(u + 1) * kSimdEntryDoubles;
+      accumulate(above, at, xx, _mm256_castpd256_pd128(yz_zz_02), ix, acc);
+      accumulate(above + kSimdEntryDoubles, at + kSimdEntryDoubles, xy, _mm256_castpd256_pd128(yz_zz_13), iy, acc);
+      accumulate(above + 2 * kSimdEntryDoubles, at + 2 * kSimdEntryDoubles, xz, _mm256_extractf128_pd(yz_zz_02, 1), iz,
+                 acc);
+      accumulate(above + 3 * kSimdEntryDoubles, at + 3 * kSimdEntryDoubles, yy, _mm256_extractf128_pd(yz_zz_13, 1), ic,
+                 acc);
     }
     // The right pad repeats entry w, so output_row may read columns past w.
-    const double* last = out + static_cast<Index>(k_.width_px) * kEntryDoubles;
+    const double* last = out + static_cast<Index>(k_.width_px) * kSimdEntryDoubles;
     const __m256d e0 = _mm256_load_pd(last);
     const __m256d e1 = _mm256_load_pd(last + 4);
-    const __m256d e2 = _mm256_load_pd(last + 8);
     for (int j = 1; j <= kRingPadEntries; ++j) {
-      double* pad = out + static_cast<Index>(k_.width_px + j) * kEntryDoubles;
+      double* pad = out + static_cast<Index>(k_.width_px + j) * kSimdEntryDoubles;
       _mm256_store_pd(pad, e0);
       _mm256_store_pd(pad + 4, e1);
-      _mm256_store_pd(pad + 8, e2);
     }
   }
 
+  // The running prefix of an integral row being built.
+  struct Prefix {
+    __m256d s0;  // xx xy xz yy
+    __m128d s1;  // yz zz
+    __m128i p;   // x y z c, modulo 2^32
+  };
+
   // One pixel's entry into the running row prefix, plus the integral row above.
-  TRAVD_INLINE static void accumulate(const double* prev, double* out, Index at, __m256d e0, __m256d e1, __m256d e2,
-                                      __m256d& acc0, __m256d& acc1, __m256d& acc2) {
-    acc0 = _mm256_add_pd(acc0, e0);
-    acc1 = _mm256_add_pd(acc1, e1);
-    acc2 = _mm256_add_pd(acc2, e2);
-    _mm256_store_pd(out + at, _mm256_add_pd(_mm256_load_pd(prev + at), acc0));
-    _mm256_store_pd(out + at + 4, _mm256_add_pd(_mm256_load_pd(prev + at + 4), acc1));
-    _mm256_store_pd(out + at + 8, _mm256_add_pd(_mm256_load_pd(prev + at + 8), acc2));
+  TRAVD_INLINE static void accumulate(const double* above, double* at, __m256d s0, __m128d s1, __m128i p,
+                                      Prefix& acc) {
+    acc.s0 = _mm256_add_pd(acc.s0, s0);
+    acc.s1 = _mm_add_pd(acc.s1, s1);
+    acc.p = _mm_add_epi32(acc.p, p);
+    _mm256_store_pd(at, _mm256_add_pd(_mm256_load_pd(above), acc.s0));
+    _mm_store_pd(at + 4, _mm_add_pd(_mm_load_pd(above + 4), acc.s1));
+    _mm_store_si128(reinterpret_cast<__m128i*>(at + 6),
+                    _mm_add_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(above + 6)), acc.p));
   }
 
   const KernelView& k_;

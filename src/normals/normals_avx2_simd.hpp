@@ -29,9 +29,10 @@ using Index = std::ptrdiff_t;
 TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
 TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
 
-// Start of integral row `integral_row` in the ring (KernelView::ring).
+// Start of integral row `integral_row` in the ring (KernelView::ring), whose
+// entries have this kernel's layout (kSimdEntryDoubles).
 TRAVD_INLINE double* ring_slot(const KernelView& k, int integral_row) {
-  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kEntryDoubles;
+  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kSimdEntryDoubles;
 }
 
 // All ones in the lanes whose depth is in [min_depth_f, max_depth_f] (NaN fails).
@@ -54,6 +55,18 @@ TRAVD_INLINE void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3)
   r1 = _mm256_permute2f128_pd(t1, t3, 0x20);
   r2 = _mm256_permute2f128_pd(t0, t2, 0x31);
   r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+// The int32 form of transpose4.
+TRAVD_INLINE void transpose4(__m128i& r0, __m128i& r1, __m128i& r2, __m128i& r3) {
+  const __m128i t0 = _mm_unpacklo_epi32(r0, r1);
+  const __m128i t1 = _mm_unpackhi_epi32(r0, r1);
+  const __m128i t2 = _mm_unpacklo_epi32(r2, r3);
+  const __m128i t3 = _mm_unpackhi_epi32(r2, r3);
+  r0 = _mm_unpacklo_epi64(t0, t2);
+  r1 = _mm_unpackhi_epi64(t0, t2);
+  r2 = _mm_unpacklo_epi64(t1, t3);
+  r3 = _mm_unpackhi_epi64(t1, t3);
 }
 
 // Eight (x, y, z) triples to 24 packed floats.
@@ -88,18 +101,27 @@ TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
                                _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
 }
 
-// Sums of one integral entry over the window whose corner entries are at
-// t0 / t1 (top row, left / right column) and b0 / b1 (bottom row):
-// (B[c1] - B[c0]) - (T[c1] - T[c0]), each difference a partial sum below
-// 2^53, so exact.
-TRAVD_INLINE void window_sum(const double* t0, const double* t1, const double* b0, const double* b1, __m256d& s0,
-                             __m256d& s1, __m256d& s2) {
-  s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
-                     _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
-  s1 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 4), _mm256_load_pd(b0 + 4)),
-                     _mm256_sub_pd(_mm256_load_pd(t1 + 4), _mm256_load_pd(t0 + 4)));
-  s2 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 8), _mm256_load_pd(b0 + 8)),
-                     _mm256_sub_pd(_mm256_load_pd(t1 + 8), _mm256_load_pd(t0 + 8)));
+// Sums of one integral entry (kSimdEntryDoubles layout) over the window whose
+// corner entries are at t0 / t1 (top row, left / right column) and b0 / b1
+// (bottom row): (B[c1] - B[c0]) - (T[c1] - T[c0]). In double each difference
+// is a partial sum below 2^53, so exact; in int32 modulo 2^32, exact because
+// the window's sum is below 2^31 (normals_kernel.hpp).
+struct EntrySum {
+  __m256d s0;  // xx xy xz yy
+  __m128d s1;  // yz zz
+  __m128i p;   // x y z c
+};
+TRAVD_INLINE EntrySum window_sum(const double* t0, const double* t1, const double* b0, const double* b1) {
+  const auto ints = [](const double* e) TRAVD_LAMBDA_INLINE {
+    return _mm_load_si128(reinterpret_cast<const __m128i*>(e + 6));
+  };
+  EntrySum s;
+  s.s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
+                       _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
+  s.s1 = _mm_sub_pd(_mm_sub_pd(_mm_load_pd(b1 + 4), _mm_load_pd(b0 + 4)),
+                    _mm_sub_pd(_mm_load_pd(t1 + 4), _mm_load_pd(t0 + 4)));
+  s.p = _mm_sub_epi32(_mm_sub_epi32(ints(b1), ints(b0)), _mm_sub_epi32(ints(t1), ints(t0)));
+  return s;
 }
 
 struct Sym3 {

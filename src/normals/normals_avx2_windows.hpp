@@ -91,21 +91,31 @@ class WindowRows {
     const __m128i row1 = _mm_min_epi32(_mm_add_epi32(_mm_set1_epi32(v + 1), half), _mm_set1_epi32(k_.height_px));
     const __m128i areas = _mm_mullo_epi32(_mm_sub_epi32(last, first), _mm_sub_epi32(row1, row0));
 
-    __m256d px, py, pz, n, sxx, sxy, sxz, syy, syz, szz, edges, spare;
-    const Index at = static_cast<Index>(u4) * kEntryDoubles;
-    const auto sum = [&](int j, __m256d& s0, __m256d& s1, __m256d& s2) TRAVD_LAMBDA_INLINE {
+    const Index at = static_cast<Index>(u4) * kSimdEntryDoubles;
+    const auto sum = [&](int j) TRAVD_LAMBDA_INLINE {
       const int k = halves[j];
-      const Index o = at + j * kStep * kEntryDoubles;
-      window_sum(wins.top_left[k] + o, wins.top_right[k] + o, wins.bottom_left[k] + o, wins.bottom_right[k] + o, s0, s1,
-                 s2);
+      const Index o = at + j * kStep * kSimdEntryDoubles;
+      return window_sum(wins.top_left[k] + o, wins.top_right[k] + o, wins.bottom_left[k] + o, wins.bottom_right[k] + o);
     };
-    sum(0, px, sxx, syz);
-    sum(1, py, sxy, szz);
-    sum(2, pz, sxz, edges);
-    sum(3, n, syy, spare);
-    transpose4(px, py, pz, n);
+    const EntrySum e0 = sum(0);
+    const EntrySum e1 = sum(1);
+    const EntrySum e2 = sum(2);
+    const EntrySum e3 = sum(3);
+    __m256d sxx = e0.s0, sxy = e1.s0, sxz = e2.s0, syy = e3.s0;
     transpose4(sxx, sxy, sxz, syy);
-    transpose4(syz, szz, edges, spare);
+    const __m256d yz_zz_02 = _mm256_set_m128d(e2.s1, e0.s1);  // yz0 zz0 yz2 zz2
+    const __m256d yz_zz_13 = _mm256_set_m128d(e3.s1, e1.s1);
+    const __m256d syz = _mm256_unpacklo_pd(yz_zz_02, yz_zz_13);
+    const __m256d szz = _mm256_unpackhi_pd(yz_zz_02, yz_zz_13);
+    __m128i ix = e0.p, iy = e1.p, iz = e2.p, ic = e3.p;
+    transpose4(ix, iy, iz, ic);
+    // Exact conversions: the window sums are integers below 2^31.
+    const __m256d px = _mm256_cvtepi32_pd(ix);
+    const __m256d py = _mm256_cvtepi32_pd(iy);
+    const __m256d pz = _mm256_cvtepi32_pd(iz);
+    const __m256d n = _mm256_cvtepi32_pd(_mm_and_si128(ic, _mm_set1_epi32(kSimdEdgeWeight - 1)));
+    const __m256d no_edge =
+        _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmplt_epi32(ic, _mm_set1_epi32(kSimdEdgeWeight))));
 
     // Exact integers (see check_config in normals.cpp): both products are
     // exact, so the fused form gives the scalar kernel's result bit for bit.
@@ -122,7 +132,6 @@ class WindowRows {
                                      _mm256_sub_pd(_mm256_mul_pd(cyy, czz), _mm256_mul_pd(cyz, cyz)));
     const __m256d area = _mm256_cvtepi32_pd(areas);
     const __m256d enough = _mm256_cmp_pd(n, _mm256_mul_pd(_mm256_set1_pd(k_.min_valid_fraction), area), _CMP_GE_OQ);
-    const __m256d no_edge = _mm256_cmp_pd(edges, zero, _CMP_EQ_OQ);
     const __m256d spread = _mm256_and_pd(
         _mm256_cmp_pd(tr, zero, _CMP_GT_OQ),
         _mm256_cmp_pd(m2, _mm256_mul_pd(_mm256_set1_pd(kMinSpreadRatio), _mm256_mul_pd(tr, tr)), _CMP_GE_OQ));
@@ -142,10 +151,10 @@ class WindowRows {
     for (int half = 0; half <= k_.max_half_window_px; ++half) {
       const double* top = ring_slot(k_, max_int(v - half, 0));
       const double* bottom = ring_slot(k_, min_int(v + half + 1, k_.height_px));
-      wins.top_left[half] = top - static_cast<Index>(half) * kEntryDoubles;
-      wins.top_right[half] = top + static_cast<Index>(half + 1) * kEntryDoubles;
-      wins.bottom_left[half] = bottom - static_cast<Index>(half) * kEntryDoubles;
-      wins.bottom_right[half] = bottom + static_cast<Index>(half + 1) * kEntryDoubles;
+      wins.top_left[half] = top - static_cast<Index>(half) * kSimdEntryDoubles;
+      wins.top_right[half] = top + static_cast<Index>(half + 1) * kSimdEntryDoubles;
+      wins.bottom_left[half] = bottom - static_cast<Index>(half) * kSimdEntryDoubles;
+      wins.bottom_right[half] = bottom + static_cast<Index>(half + 1) * kSimdEntryDoubles;
     }
     return wins;
   }
