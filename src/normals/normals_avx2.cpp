@@ -93,6 +93,12 @@ class Avx2Kernel {
       return;
     }
     const float* src = f_.depth_m + static_cast<Index>(r) * w;
+    // The depth image is read once, row by row, and usually cold: ask for the
+    // row kPrefetchRows below while this one is copied.
+    if (r + kPrefetchRows < k_.height_px) {
+      const char* ahead = reinterpret_cast<const char*>(src + static_cast<Index>(kPrefetchRows) * w);
+      for (Index b = 0; b < static_cast<Index>(w) * 4; b += 64) _mm_prefetch(ahead + b, _MM_HINT_T0);
+    }
     int u = 0;
     for (; u + 8 <= w; u += 8) _mm256_storeu_ps(dst + u, _mm256_loadu_ps(src + u));
     for (; u < w; ++u) dst[u] = src[u];
@@ -192,6 +198,8 @@ class Avx2Kernel {
     _mm_store_si128(reinterpret_cast<__m128i*>(at + 6),
                     _mm_add_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(above + 6)), acc.p));
   }
+
+  static constexpr int kPrefetchRows = 4;
 
   const KernelView& k_;
   const KernelFrame& f_;

@@ -69,7 +69,38 @@ TRAVD_INLINE void transpose4(__m128i& r0, __m128i& r1, __m128i& r2, __m128i& r3)
   r3 = _mm_unpackhi_epi64(t1, t3);
 }
 
-// Eight (x, y, z) triples to 24 packed floats.
+// Eight (x, y, z) triples to 24 packed floats, and back (load_xyz8). Pure
+// data movement, so the AVX-512VL build's two-source permutes (6 operations
+// instead of 15) store the very same bits.
+#if defined(__AVX512VL__)
+TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
+  // Lanes taken from y are numbered 8..15; the third operand's lanes are filled in under the mask.
+  const __m256 o0 = _mm256_mask_permutexvar_ps(
+      _mm256_permutex2var_ps(x, _mm256_setr_epi32(0, 8, 0, 1, 9, 0, 2, 10), y), 0x24,
+      _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 0, 0), z);
+  const __m256 o1 = _mm256_mask_permutexvar_ps(
+      _mm256_permutex2var_ps(x, _mm256_setr_epi32(0, 3, 11, 0, 4, 12, 0, 5), y), 0x49,
+      _mm256_setr_epi32(2, 0, 0, 3, 0, 0, 4, 0), z);
+  const __m256 o2 = _mm256_mask_permutexvar_ps(
+      _mm256_permutex2var_ps(x, _mm256_setr_epi32(13, 0, 6, 14, 0, 7, 15, 0), y), 0x92,
+      _mm256_setr_epi32(0, 5, 0, 0, 6, 0, 0, 7), z);
+  _mm256_storeu_ps(dst, o0);
+  _mm256_storeu_ps(dst + 8, o1);
+  _mm256_storeu_ps(dst + 16, o2);
+}
+
+TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
+  const __m256 o0 = _mm256_loadu_ps(src);
+  const __m256 o1 = _mm256_loadu_ps(src + 8);
+  const __m256 o2 = _mm256_loadu_ps(src + 16);
+  x = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(o0, _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 0, 0), o1), 0xc0,
+                                 _mm256_setr_epi32(0, 0, 0, 0, 0, 0, 2, 5), o2);
+  y = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(o0, _mm256_setr_epi32(1, 4, 7, 10, 13, 0, 0, 0), o1), 0xe0,
+                                 _mm256_setr_epi32(0, 0, 0, 0, 0, 0, 3, 6), o2);
+  z = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(o0, _mm256_setr_epi32(2, 5, 8, 11, 14, 0, 0, 0), o1), 0xe0,
+                                 _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 4, 7), o2);
+}
+#else
 TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
   const __m256i i0 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
   const __m256i i1 = _mm256_setr_epi32(2, 3, 3, 3, 4, 4, 4, 5);
@@ -88,7 +119,6 @@ TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
   _mm256_storeu_ps(dst + 16, o2);
 }
 
-// 24 packed floats to eight (x, y, z) triples: the inverse of store_xyz8.
 TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
   const __m256 o0 = _mm256_loadu_ps(src);
   const __m256 o1 = _mm256_loadu_ps(src + 8);
@@ -100,6 +130,7 @@ TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
   z = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(o0, o1, 0x49), o2, 0x92),
                                _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
 }
+#endif
 
 // Sums of one integral entry (kSimdEntryDoubles layout) over the window whose
 // corner entries are at t0 / t1 (top row, left / right column) and b0 / b1
