@@ -126,8 +126,8 @@ void check_config(const NormalsConfig& c, const Intrinsics& k) {
   const double q = std::ceil(std::max({1.0, max_dx, max_dy}) * c.max_depth_m * kInvQuantum) + 1.0;
   const double window_px = std::pow(2.0 * c.max_half_window_px + 1.0, 2.0);
   const double pixels = static_cast<double>(k.width_px) * k.height_px;
-  // The AVX2 kernel keeps the P channels modulo 2^32 (normals_kernel.hpp,
-  // kSimdEntryDoubles): a window's |P_a| <= n q must stay below 2^31
+  // The AVX2 kernel packs two P channels in one int64 (normals_kernel.hpp,
+  // kSimdEntryWords): a window's |P_a| <= n q must stay below 2^31
   // (1089 * 81921 = 8.9e7 with the hard limits).
   if (window_px * window_px * q * q >= kTwoPow53 || pixels * q * q >= kTwoPow53 || window_px * q >= kTwoPow31) {
     reject("field of view, max_depth_m and max_half_window_px too large for exact integral images");
@@ -220,9 +220,9 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   // Pads on both sides (normals_kernel.hpp), and room for the AVX2 kernel's
   // 8-pixel steps past the last column.
   k.ring_row_entries = nd::kRingPadEntries + ((w + 1 + nd::kRingPadEntries + 7) / 8) * 8 + 8;
-  // The AVX2 kernel's entries are one cache line (kSimdEntryDoubles), the
-  // scalar kernel's 1.5 (kEntryDoubles).
-  const int entry_doubles = simd ? nd::kSimdEntryDoubles : nd::kEntryDoubles;
+  // The AVX2 kernel's entries are one cache line (kSimdEntryWords 64-bit
+  // words), the scalar kernel's 1.5 (kEntryDoubles).
+  const int entry_doubles = simd ? nd::kSimdEntryWords : nd::kEntryDoubles;
   m.ring = AlignedArray<double>(static_cast<std::size_t>(k.ring_rows) * static_cast<std::size_t>(k.ring_row_entries) *
                                 static_cast<std::size_t>(entry_doubles));
   k.ring = m.ring.data() + static_cast<std::ptrdiff_t>(nd::kRingPadEntries) * entry_doubles;

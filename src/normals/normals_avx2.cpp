@@ -37,7 +37,7 @@ class Avx2Kernel {
 
   void run() {
     double* first = ring_slot(k_, 0);
-    const Index first_doubles = k_.ring_row_entries * kSimdEntryDoubles;
+    const Index first_doubles = k_.ring_row_entries * kSimdEntryWords;
     for (Index i = 0; i < first_doubles; i += 4) _mm256_store_pd(first + i, _mm256_setzero_pd());
 
     // Padded depth rows r and r + 1 around the integral row being built, and
@@ -128,75 +128,74 @@ class Avx2Kernel {
   // Image row r -> integral row r + 1. Lanes past the last column read NaN
   // pads, contribute nothing and land in the slot's spare entries.
   void build_integral_row(int r, const float* depth_row) const {
-    const double* prev = ring_slot(k_, r);
-    double* out = ring_slot(k_, r + 1);
+    const __m256i* prev = entries(ring_slot(k_, r));
+    __m256i* out = entries(ring_slot(k_, r + 1));
     const __m128 min_depth = _mm_set1_ps(k_.min_depth_f);
     const __m128 max_depth = _mm_set1_ps(k_.max_depth_f);
     const __m256d row_yq = _mm256_set1_pd(k_.row_yq[r]);
     const __m256d inv_quantum = _mm256_set1_pd(8192.0);
-    Prefix acc{_mm256_setzero_pd(), _mm_setzero_pd(), _mm_setzero_si128()};
+    __m256i acc0 = _mm256_setzero_si256();
+    __m256i acc1 = _mm256_setzero_si256();
     for (int u = 0; u < k_.width_px; u += 4) {
       const __m128 zf = _mm_loadu_ps(depth_row + u);
       const __m128 valid_f = _mm_and_ps(_mm_cmp_ps(zf, min_depth, _CMP_GE_OQ), _mm_cmp_ps(zf, max_depth, _CMP_LE_OQ));
-      const __m256d valid = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_castps_si128(valid_f)));
+      const __m256i valid = _mm256_cvtepi32_epi64(_mm_castps_si128(valid_f));
       const __m256d zd = _mm256_cvtps_pd(zf);
-      const __m256d x = _mm256_and_pd(round_half_even(_mm256_mul_pd(_mm256_loadu_pd(k_.col_xq + u), zd)), valid);
-      const __m256d y = _mm256_and_pd(round_half_even(_mm256_mul_pd(row_yq, zd)), valid);
-      const __m256d z = _mm256_and_pd(round_half_even(_mm256_mul_pd(zd, inv_quantum)), valid);
-      __m256d xx = _mm256_mul_pd(x, x);
-      __m256d xy = _mm256_mul_pd(x, y);
-      __m256d xz = _mm256_mul_pd(x, z);
-      __m256d yy = _mm256_mul_pd(y, y);
-      const __m256d yz = _mm256_mul_pd(y, z);
-      const __m256d zz = _mm256_mul_pd(z, z);
-      // x, y, z are integers below 2^17 in magnitude: the conversions are exact.
-      __m128i ix = _mm256_cvtpd_epi32(x);
-      __m128i iy = _mm256_cvtpd_epi32(y);
-      __m128i iz = _mm256_cvtpd_epi32(z);
-      __m128i ic = _mm_add_epi32(_mm_and_si128(_mm_castps_si128(valid_f), _mm_set1_epi32(1)),
-                                 _mm_slli_epi32(_mm_cvttps_epi32(_mm_loadu_ps(k_.edge_row + u)), 12));
-      static_assert(kSimdEdgeWeight == 1 << 12);
+      const __m256i x = quantised(_mm256_mul_pd(_mm256_loadu_pd(k_.col_xq + u), zd), valid);
+      const __m256i y = quantised(_mm256_mul_pd(row_yq, zd), valid);
+      const __m256i z = quantised(_mm256_mul_pd(zd, inv_quantum), valid);
+      // |x|, |y|, |z| < 2^31: the signed 32 x 32 -> 64-bit products are exact.
+      __m256i xx = _mm256_mul_epi32(x, x);
+      __m256i xy = _mm256_mul_epi32(x, y);
+      __m256i xz = _mm256_mul_epi32(x, z);
+      __m256i yy = _mm256_mul_epi32(y, y);
+      __m256i yz = _mm256_mul_epi32(y, z);
+      __m256i zz = _mm256_mul_epi32(z, z);
+      const __m256i edges = _mm256_cvtepi32_epi64(_mm_cvttps_epi32(_mm_loadu_ps(k_.edge_row + u)));
+      const __m256i c = _mm256_add_epi64(_mm256_and_si256(valid, _mm256_set1_epi64x(1)),
+                                         _mm256_slli_epi64(edges, kSimdEdgeShift));
+      __m256i packed_xy = _mm256_add_epi64(x, _mm256_slli_epi64(y, 32));
+      __m256i packed_zc = _mm256_add_epi64(z, _mm256_slli_epi64(c, 32));
       transpose4(xx, xy, xz, yy);
-      transpose4(ix, iy, iz, ic);
-      const __m256d yz_zz_02 = _mm256_unpacklo_pd(yz, zz);  // yz0 zz0 yz2 zz2
-      const __m256d yz_zz_13 = _mm256_unpackhi_pd(yz, zz);
-      double* at = out + static_cast<Index>(u + 1) * kSimdEntryDoubles;
-      const double* above = prev + static_cast<Index>(u + 1) * kSimdEntryDoubles;
-      accumulate(above, at, xx, _mm256_castpd256_pd128(yz_zz_02), ix, acc);
-      accumulate(above + kSimdEntryDoubles, at + kSimdEntryDoubles, xy, _mm256_castpd256_pd128(yz_zz_13), iy, acc);
-      accumulate(above + 2 * kSimdEntryDoubles, at + 2 * kSimdEntryDoubles, xz, _mm256_extractf128_pd(yz_zz_02, 1), iz,
-                 acc);
-      accumulate(above + 3 * kSimdEntryDoubles, at + 3 * kSimdEntryDoubles, yy, _mm256_extractf128_pd(yz_zz_13, 1), ic,
-                 acc);
+      transpose4(yz, zz, packed_xy, packed_zc);
+      __m256i* at = out + 2 * static_cast<Index>(u + 1);
+      const __m256i* above = prev + 2 * static_cast<Index>(u + 1);
+      accumulate(above, at, xx, yz, acc0, acc1);
+      accumulate(above + 2, at + 2, xy, zz, acc0, acc1);
+      accumulate(above + 4, at + 4, xz, packed_xy, acc0, acc1);
+      accumulate(above + 6, at + 6, yy, packed_zc, acc0, acc1);
     }
     // The right pad repeats entry w, so output_row may read columns past w.
-    const double* last = out + static_cast<Index>(k_.width_px) * kSimdEntryDoubles;
-    const __m256d e0 = _mm256_load_pd(last);
-    const __m256d e1 = _mm256_load_pd(last + 4);
+    const __m256i* last = out + 2 * static_cast<Index>(k_.width_px);
+    const __m256i e0 = _mm256_load_si256(last);
+    const __m256i e1 = _mm256_load_si256(last + 1);
     for (int j = 1; j <= kRingPadEntries; ++j) {
-      double* pad = out + static_cast<Index>(k_.width_px + j) * kSimdEntryDoubles;
-      _mm256_store_pd(pad, e0);
-      _mm256_store_pd(pad + 4, e1);
+      __m256i* pad = out + 2 * static_cast<Index>(k_.width_px + j);
+      _mm256_store_si256(pad, e0);
+      _mm256_store_si256(pad + 1, e1);
     }
   }
 
-  // The running prefix of an integral row being built.
-  struct Prefix {
-    __m256d s0;  // xx xy xz yy
-    __m128d s1;  // yz zz
-    __m128i p;   // x y z c, modulo 2^32
-  };
+  // An entry as two vectors of four int64 (normals_kernel.hpp, kSimdEntryWords).
+  static __m256i* entries(double* slot) { return reinterpret_cast<__m256i*>(slot); }
+  static const __m256i* entries(const double* slot) { return reinterpret_cast<const __m256i*>(slot); }
+
+  // round_half_even(v) as int64 where valid, else 0: the scalar kernel's
+  // (v + 1.5 * 2^52) - 1.5 * 2^52, whose bits before the subtraction are those
+  // of 1.5 * 2^52 plus the rounded integer (|v| < 2^51).
+  TRAVD_INLINE static __m256i quantised(__m256d v, __m256i valid) {
+    const __m256i rounded = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(v, _mm256_set1_pd(kRoundingShift))),
+                                             _mm256_set1_epi64x(kRoundingShiftBits));
+    return _mm256_and_si256(rounded, valid);
+  }
 
   // One pixel's entry into the running row prefix, plus the integral row above.
-  TRAVD_INLINE static void accumulate(const double* above, double* at, __m256d s0, __m128d s1, __m128i p,
-                                      Prefix& acc) {
-    acc.s0 = _mm256_add_pd(acc.s0, s0);
-    acc.s1 = _mm_add_pd(acc.s1, s1);
-    acc.p = _mm_add_epi32(acc.p, p);
-    _mm256_store_pd(at, _mm256_add_pd(_mm256_load_pd(above), acc.s0));
-    _mm_store_pd(at + 4, _mm_add_pd(_mm_load_pd(above + 4), acc.s1));
-    _mm_store_si128(reinterpret_cast<__m128i*>(at + 6),
-                    _mm_add_epi32(_mm_load_si128(reinterpret_cast<const __m128i*>(above + 6)), acc.p));
+  TRAVD_INLINE static void accumulate(const __m256i* above, __m256i* at, __m256i e0, __m256i e1, __m256i& acc0,
+                                      __m256i& acc1) {
+    acc0 = _mm256_add_epi64(acc0, e0);
+    acc1 = _mm256_add_epi64(acc1, e1);
+    _mm256_store_si256(at, _mm256_add_epi64(_mm256_load_si256(above), acc0));
+    _mm256_store_si256(at + 1, _mm256_add_epi64(_mm256_load_si256(above + 1), acc1));
   }
 
   static constexpr int kPrefetchRows = 4;

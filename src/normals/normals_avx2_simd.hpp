@@ -30,9 +30,9 @@ TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
 TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
 
 // Start of integral row `integral_row` in the ring (KernelView::ring), whose
-// entries have this kernel's layout (kSimdEntryDoubles).
+// entries have this kernel's layout (kSimdEntryWords).
 TRAVD_INLINE double* ring_slot(const KernelView& k, int integral_row) {
-  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kSimdEntryDoubles;
+  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kSimdEntryWords;
 }
 
 // All ones in the lanes whose depth is in [min_depth_f, max_depth_f] (NaN fails).
@@ -41,8 +41,21 @@ TRAVD_INLINE __m256 has_depth8(const KernelView& k, __m256 z) {
                        _mm256_cmp_ps(z, _mm256_set1_ps(k.max_depth_f), _CMP_LE_OQ));
 }
 
-TRAVD_INLINE __m256d round_half_even(__m256d v) {
-  return _mm256_round_pd(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+// 1.5 * 2^52 and its bits: adding it to a double of magnitude below 2^51
+// rounds that to an integer (half to even) held in the low mantissa bits, so
+// the bits minus kRoundingShiftBits are the integer as int64; the reverse
+// turns an int64 below 2^51 into its double exactly.
+inline constexpr double kRoundingShift = 6755399441055744.0;
+inline constexpr long long kRoundingShiftBits = 0x4338000000000000LL;
+
+// An exact int64 -> double for |v| < 2^51 (one instruction with AVX-512DQ).
+TRAVD_INLINE __m256d int64_to_double(__m256i v) {
+#if defined(__AVX512DQ__) && defined(__AVX512VL__)
+  return _mm256_cvtepi64_pd(v);
+#else
+  return _mm256_sub_pd(_mm256_castsi256_pd(_mm256_add_epi64(v, _mm256_set1_epi64x(kRoundingShiftBits))),
+                       _mm256_set1_pd(kRoundingShift));
+#endif
 }
 
 // Rows r0..r3 become columns: afterwards r_i holds lane i of each input.
@@ -57,16 +70,17 @@ TRAVD_INLINE void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3)
   r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
-// The int32 form of transpose4.
-TRAVD_INLINE void transpose4(__m128i& r0, __m128i& r1, __m128i& r2, __m128i& r3) {
-  const __m128i t0 = _mm_unpacklo_epi32(r0, r1);
-  const __m128i t1 = _mm_unpackhi_epi32(r0, r1);
-  const __m128i t2 = _mm_unpacklo_epi32(r2, r3);
-  const __m128i t3 = _mm_unpackhi_epi32(r2, r3);
-  r0 = _mm_unpacklo_epi64(t0, t2);
-  r1 = _mm_unpackhi_epi64(t0, t2);
-  r2 = _mm_unpacklo_epi64(t1, t3);
-  r3 = _mm_unpackhi_epi64(t1, t3);
+// The int64 form of transpose4 (the same moves of 64-bit lanes).
+TRAVD_INLINE void transpose4(__m256i& r0, __m256i& r1, __m256i& r2, __m256i& r3) {
+  __m256d d0 = _mm256_castsi256_pd(r0);
+  __m256d d1 = _mm256_castsi256_pd(r1);
+  __m256d d2 = _mm256_castsi256_pd(r2);
+  __m256d d3 = _mm256_castsi256_pd(r3);
+  transpose4(d0, d1, d2, d3);
+  r0 = _mm256_castpd_si256(d0);
+  r1 = _mm256_castpd_si256(d1);
+  r2 = _mm256_castpd_si256(d2);
+  r3 = _mm256_castpd_si256(d3);
 }
 
 // Eight (x, y, z) triples to 24 packed floats, and back (load_xyz8). Pure
@@ -132,27 +146,18 @@ TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
 }
 #endif
 
-// Sums of one integral entry (kSimdEntryDoubles layout) over the window whose
-// corner entries are at t0 / t1 (top row, left / right column) and b0 / b1
-// (bottom row): (B[c1] - B[c0]) - (T[c1] - T[c0]). In double each difference
-// is a partial sum below 2^53, so exact; in int32 modulo 2^32, exact because
-// the window's sum is below 2^31 (normals_kernel.hpp).
-struct EntrySum {
-  __m256d s0;  // xx xy xz yy
-  __m128d s1;  // yz zz
-  __m128i p;   // x y z c
-};
-TRAVD_INLINE EntrySum window_sum(const double* t0, const double* t1, const double* b0, const double* b1) {
-  const auto ints = [](const double* e) TRAVD_LAMBDA_INLINE {
-    return _mm_load_si128(reinterpret_cast<const __m128i*>(e + 6));
+// Sums of one integral entry (kSimdEntryWords layout: two vectors of four
+// int64) over the window whose corner entries are at t0 / t1 (top row, left /
+// right column) and b0 / b1 (bottom row): (B[c1] - B[c0]) - (T[c1] - T[c0]),
+// modulo 2^64, exact because every window sum is far below 2^63
+// (normals_kernel.hpp).
+TRAVD_INLINE void window_sum(const double* t0, const double* t1, const double* b0, const double* b1, __m256i& s0,
+                             __m256i& s1) {
+  const auto at = [](const double* e, int half) TRAVD_LAMBDA_INLINE {
+    return _mm256_load_si256(reinterpret_cast<const __m256i*>(e) + half);
   };
-  EntrySum s;
-  s.s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
-                       _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
-  s.s1 = _mm_sub_pd(_mm_sub_pd(_mm_load_pd(b1 + 4), _mm_load_pd(b0 + 4)),
-                    _mm_sub_pd(_mm_load_pd(t1 + 4), _mm_load_pd(t0 + 4)));
-  s.p = _mm_sub_epi32(_mm_sub_epi32(ints(b1), ints(b0)), _mm_sub_epi32(ints(t1), ints(t0)));
-  return s;
+  s0 = _mm256_sub_epi64(_mm256_sub_epi64(at(b1, 0), at(b0, 0)), _mm256_sub_epi64(at(t1, 0), at(t0, 0)));
+  s1 = _mm256_sub_epi64(_mm256_sub_epi64(at(b1, 1), at(b0, 1)), _mm256_sub_epi64(at(t1, 1), at(t0, 1)));
 }
 
 struct Sym3 {

@@ -91,28 +91,37 @@ class WindowRows {
     const __m128i row1 = _mm_min_epi32(_mm_add_epi32(_mm_set1_epi32(v + 1), half), _mm_set1_epi32(k_.height_px));
     const __m128i areas = _mm_mullo_epi32(_mm_sub_epi32(last, first), _mm_sub_epi32(row1, row0));
 
-    const Index at = static_cast<Index>(u4) * kSimdEntryDoubles;
-    const auto sum = [&](int j) TRAVD_LAMBDA_INLINE {
+    const Index at = static_cast<Index>(u4) * kSimdEntryWords;
+    const auto sum = [&](int j, __m256i& s0, __m256i& s1) TRAVD_LAMBDA_INLINE {
       const int k = halves[j];
-      const Index o = at + j * kStep * kSimdEntryDoubles;
-      return window_sum(wins.top_left[k] + o, wins.top_right[k] + o, wins.bottom_left[k] + o, wins.bottom_right[k] + o);
+      const Index o = at + j * kStep * kSimdEntryWords;
+      window_sum(wins.top_left[k] + o, wins.top_right[k] + o, wins.bottom_left[k] + o, wins.bottom_right[k] + o, s0,
+                 s1);
     };
-    const EntrySum e0 = sum(0);
-    const EntrySum e1 = sum(1);
-    const EntrySum e2 = sum(2);
-    const EntrySum e3 = sum(3);
-    __m256d sxx = e0.s0, sxy = e1.s0, sxz = e2.s0, syy = e3.s0;
-    transpose4(sxx, sxy, sxz, syy);
-    const __m256d yz_zz_02 = _mm256_set_m128d(e2.s1, e0.s1);  // yz0 zz0 yz2 zz2
-    const __m256d yz_zz_13 = _mm256_set_m128d(e3.s1, e1.s1);
-    const __m256d syz = _mm256_unpacklo_pd(yz_zz_02, yz_zz_13);
-    const __m256d szz = _mm256_unpackhi_pd(yz_zz_02, yz_zz_13);
-    __m128i ix = e0.p, iy = e1.p, iz = e2.p, ic = e3.p;
-    transpose4(ix, iy, iz, ic);
+    __m256i sxx_i, sxy_i, sxz_i, syy_i, syz_i, szz_i, pxy, pzc;
+    sum(0, sxx_i, syz_i);
+    sum(1, sxy_i, szz_i);
+    sum(2, sxz_i, pxy);
+    sum(3, syy_i, pzc);
+    transpose4(sxx_i, sxy_i, sxz_i, syy_i);
+    transpose4(syz_i, szz_i, pxy, pzc);
+    const __m256d sxx = int64_to_double(sxx_i);
+    const __m256d sxy = int64_to_double(sxy_i);
+    const __m256d sxz = int64_to_double(sxz_i);
+    const __m256d syy = int64_to_double(syy_i);
+    const __m256d syz = int64_to_double(syz_i);
+    const __m256d szz = int64_to_double(szz_i);
+    // The pair words' low halves into lanes 0..3, high halves into 4..7.
+    const __m256i halves_apart = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+    const __m256i xy = _mm256_permutevar8x32_epi32(pxy, halves_apart);
+    const __m256i zc = _mm256_permutevar8x32_epi32(pzc, halves_apart);
+    const __m128i ix = _mm256_castsi256_si128(xy);
+    const __m128i iy = _mm_sub_epi32(_mm256_extracti128_si256(xy, 1), _mm_srai_epi32(ix, 31));
+    const __m128i ic = _mm256_extracti128_si256(zc, 1);
     // Exact conversions: the window sums are integers below 2^31.
     const __m256d px = _mm256_cvtepi32_pd(ix);
     const __m256d py = _mm256_cvtepi32_pd(iy);
-    const __m256d pz = _mm256_cvtepi32_pd(iz);
+    const __m256d pz = _mm256_cvtepi32_pd(_mm256_castsi256_si128(zc));
     const __m256d n = _mm256_cvtepi32_pd(_mm_and_si128(ic, _mm_set1_epi32(kSimdEdgeWeight - 1)));
     const __m256d no_edge =
         _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmplt_epi32(ic, _mm_set1_epi32(kSimdEdgeWeight))));
@@ -151,10 +160,10 @@ class WindowRows {
     for (int half = 0; half <= k_.max_half_window_px; ++half) {
       const double* top = ring_slot(k_, max_int(v - half, 0));
       const double* bottom = ring_slot(k_, min_int(v + half + 1, k_.height_px));
-      wins.top_left[half] = top - static_cast<Index>(half) * kSimdEntryDoubles;
-      wins.top_right[half] = top + static_cast<Index>(half + 1) * kSimdEntryDoubles;
-      wins.bottom_left[half] = bottom - static_cast<Index>(half) * kSimdEntryDoubles;
-      wins.bottom_right[half] = bottom + static_cast<Index>(half + 1) * kSimdEntryDoubles;
+      wins.top_left[half] = top - static_cast<Index>(half) * kSimdEntryWords;
+      wins.top_right[half] = top + static_cast<Index>(half + 1) * kSimdEntryWords;
+      wins.bottom_left[half] = bottom - static_cast<Index>(half) * kSimdEntryWords;
+      wins.bottom_right[half] = bottom + static_cast<Index>(half + 1) * kSimdEntryWords;
     }
     return wins;
   }

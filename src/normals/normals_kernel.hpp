@@ -28,19 +28,23 @@ inline constexpr int kEntryDoubles = 12;
 inline constexpr int kCountLane = 3;
 inline constexpr int kEdgeLane = 10;
 
-// The SIMD kernel's entry holds the same sums in one 64-byte cache line:
-//   doubles [xx, xy, xz, yy] [yz, zz], then int32 [x, y, z, c]
-// with c = n + kSimdEdgeWeight * edges. The S channels stay exact integers in
-// double as above. The P channels and c are kept modulo 2^32 (int32 lanes that
-// wrap): a window sum is a difference of such entries, also taken modulo 2^32,
-// and is exact because the true sum lies in (-2^31, 2^31): |x|, |y|, |z| <= n q
-// <= 1089 * 81921 < 2^27 (normals.cpp checks n q < 2^31 for the actual optics),
-// and c <= n + kSimdEdgeWeight * n < 2^23. n <= (2k+1)^2 <= 1089 < kSimdEdgeWeight,
-// so c's low 12 bits are the window's count of valid pixels, the rest its
-// count of edge pixels. The sums, and so every quantity derived from them, are
-// the very integers of the 12-double entry: the outputs do not change.
-inline constexpr int kSimdEntryDoubles = 8;
-inline constexpr int kSimdEdgeWeight = 4096;
+// The AVX2 kernel's entry holds the same sums in one 64-byte cache line, as
+// eight int64 words kept modulo 2^64 (the integral image wraps; a window sum,
+// a difference of entries taken modulo 2^64 as well, is exact because it is
+// far below 2^63):
+//   [xx, xy, xz, yy] [yz, zz, x + 2^32 y, z + 2^32 c],  c = n + kSimdEdgeWeight * edges.
+// Unpacking a window's pair word w = X + 2^32 Y: X is its low 32 bits read as
+// int32, Y its high 32 bits plus 1 where X < 0 (the borrow); this needs
+// |X|, |Y| < 2^31: |x|, |y|, |z| <= n q <= 1089 * 81921 < 2^27 (normals.cpp
+// checks n q < 2^31 for the actual optics), and c <= n + kSimdEdgeWeight * n <
+// 2^23. Z >= 0, so the z pair has no borrow. n <= (2k+1)^2 <= 1089 <
+// kSimdEdgeWeight, so c's low 12 bits are the window's count of valid pixels,
+// the rest its count of edge pixels. The S sums are below n q^2 < 2^51, so
+// they convert to double exactly. Every sum is therefore the very integer of
+// the 12-double entry and the outputs do not change.
+inline constexpr int kSimdEntryWords = 8;
+inline constexpr int kSimdEdgeShift = 12;
+inline constexpr int kSimdEdgeWeight = 1 << kSimdEdgeShift;
 
 // A window whose scatter is (nearly) one-dimensional has no defined normal.
 // With C's eigenvalues l1 <= l2 <= l3, the test is
@@ -105,7 +109,7 @@ struct KernelView {
   // Rolling band of integral-image rows: integral row i (sums over image rows
   // < i and, at entry j, columns < j) lives in ring slot i % ring_rows, which
   // begins at ring + (i % ring_rows) * ring_row_entries * kEntryDoubles (the
-  // scalar kernel) or * kSimdEntryDoubles (the AVX2 kernel's entries).
+  // scalar kernel) or * kSimdEntryWords (the AVX2 kernel's entries).
   // Entry 0 is always zero; ring_rows = 2 * max_half_window_px + 2, enough for
   // rows v-k .. v+k+1. Each slot also has kRingPadEntries entries before entry
   // 0 (always zero) and at least kRingPadEntries after entry width_px; the
