@@ -16,163 +16,40 @@
 
 #include <cstddef>
 
+#include "normals/normals_avx2_eigen.hpp"
 #include "normals/normals_avx2_simd.hpp"
+#include "normals/normals_avx2_window_sums.hpp"
 #include "normals/normals_kernel.hpp"
 
 namespace travd::normals_detail {
 namespace {
 
 class WindowRows {
- public:
-  WindowRows(const KernelView& view, const KernelFrame& frame) : k_(view), f_(frame) {}
+  using RowWindows = WindowSums::RowWindows;
+  using Quad = WindowSums::Quad;
 
-  // Points and normals of image row v; needs integral rows v - k .. v + k + 1.
-  void output(int v) const {
+ public:
+  WindowRows(const KernelView& view, const KernelFrame& frame) : k_(view), f_(frame), sums_(view) {}
+
+  // Points and normals of the strip's columns of image row v; needs integral
+  // rows v - k .. v + k + 1 over the strip's columns.
+  void output(int v, const Strip& strip) const {
     if (v % k_.evaluate_every_nth_row != 0) {
-      copy_row(v);
+      copy_row(v, strip);
     } else if (k_.evaluate_every_nth_column == 2) {
-      output_lattice_row(v);
+      output_lattice_row(v, strip);
     } else {
-      output_row(v);
+      output_row(v, strip);
     }
   }
 
  private:
-  // Per output row and half window k, the four corner entries of the window
-  // of pixel 0: columns -k and k + 1 of the top and bottom integral rows.
-  // Pixel u's corners are these + u entries. Columns left of 0 and right of w
-  // need no clipping: the ring's pads repeat entries 0 and w (see
-  // normals_kernel.hpp), which is what clipping to the image would read.
-  struct RowWindows {
-    const double* top_left[kMaxHalfWindowPx + 1];
-    const double* top_right[kMaxHalfWindowPx + 1];
-    const double* bottom_left[kMaxHalfWindowPx + 1];
-    const double* bottom_right[kMaxHalfWindowPx + 1];
-  };
-
-  // Validity and float covariance of 4 pixels starting at column u4.
-  struct Quad {
-    __m128 cov[6];  // xx xy xz yy yz zz
-    __m128 ok;      // 1 where the window passes every test, else 0
-    __m128 px;
-    __m128 py;
-  };
-
-  // x and y of 4 points from their depths (as double), as the scalar kernel forms them.
-  TRAVD_INLINE void point_xy4(int v, int u4, __m256d zd, __m128& px, __m128& py) const {
-    px = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_loadu_pd(k_.col_x + u4), zd));
-    py = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_set1_pd(k_.row_y[v]), zd));
-  }
-
-  // Pixels u4 + i * kStep, i = 0..3 (kStep 2: the even columns of a lattice
-  // row; their px / py are left unset).
-  template <int kStep = 1>
-  TRAVD_INLINE Quad covariance4(const RowWindows& wins, int v, int u4, __m128 z4) const {
-    const __m256d one = _mm256_set1_pd(1.0);
-    const __m256d zero = _mm256_setzero_pd();
-    const __m256d zd = _mm256_cvtps_pd(z4);
-    Quad quad;
-    if constexpr (kStep == 1) point_xy4(v, u4, zd, quad.px, quad.py);
-
-    // Half windows; a pixel without depth gets some in-range value and is
-    // masked out at the end (max_pd returns its second operand for NaN).
-    __m256d q = _mm256_div_pd(_mm256_set1_pd(k_.half_window_numerator), zd);
-    q = _mm256_min_pd(_mm256_max_pd(q, _mm256_set1_pd(k_.min_half_window_px)), _mm256_set1_pd(k_.max_half_window_px));
-    const __m128i half = _mm256_cvttpd_epi32(_mm256_add_pd(q, _mm256_set1_pd(0.5)));
-    alignas(16) int halves[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(halves), half);
-
-    // The clipped window's area, 4-wide: (columns in the image) x (rows in it).
-    const __m128i cols = _mm_add_epi32(_mm_set1_epi32(u4), _mm_setr_epi32(0, kStep, 2 * kStep, 3 * kStep));
-    const __m128i first = _mm_max_epi32(_mm_sub_epi32(cols, half), _mm_setzero_si128());
-    const __m128i last = _mm_min_epi32(_mm_add_epi32(_mm_add_epi32(cols, half), _mm_set1_epi32(1)),
-                                       _mm_set1_epi32(k_.width_px));
-    const __m128i row0 = _mm_max_epi32(_mm_sub_epi32(_mm_set1_epi32(v), half), _mm_setzero_si128());
-    const __m128i row1 = _mm_min_epi32(_mm_add_epi32(_mm_set1_epi32(v + 1), half), _mm_set1_epi32(k_.height_px));
-    const __m128i areas = _mm_mullo_epi32(_mm_sub_epi32(last, first), _mm_sub_epi32(row1, row0));
-
-    const Index at = static_cast<Index>(u4) * kSimdEntryWords;
-    const auto sum = [&](int j, __m256i& s0, __m256i& s1) TRAVD_LAMBDA_INLINE {
-      const int k = halves[j];
-      const Index o = at + j * kStep * kSimdEntryWords;
-      window_sum(wins.top_left[k] + o, wins.top_right[k] + o, wins.bottom_left[k] + o, wins.bottom_right[k] + o, s0,
-                 s1);
-    };
-    __m256i sxx_i, sxy_i, sxz_i, syy_i, syz_i, szz_i, pxy, pzc;
-    sum(0, sxx_i, syz_i);
-    sum(1, sxy_i, szz_i);
-    sum(2, sxz_i, pxy);
-    sum(3, syy_i, pzc);
-    transpose4(sxx_i, sxy_i, sxz_i, syy_i);
-    transpose4(syz_i, szz_i, pxy, pzc);
-    const __m256d sxx = int64_to_double(sxx_i);
-    const __m256d sxy = int64_to_double(sxy_i);
-    const __m256d sxz = int64_to_double(sxz_i);
-    const __m256d syy = int64_to_double(syy_i);
-    const __m256d syz = int64_to_double(syz_i);
-    const __m256d szz = int64_to_double(szz_i);
-    // The pair words' low halves into lanes 0..3, high halves into 4..7.
-    const __m256i halves_apart = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
-    const __m256i xy = _mm256_permutevar8x32_epi32(pxy, halves_apart);
-    const __m256i zc = _mm256_permutevar8x32_epi32(pzc, halves_apart);
-    const __m128i ix = _mm256_castsi256_si128(xy);
-    const __m128i iy = _mm_sub_epi32(_mm256_extracti128_si256(xy, 1), _mm_srai_epi32(ix, 31));
-    const __m128i ic = _mm256_extracti128_si256(zc, 1);
-    // Exact conversions: the window sums are integers below 2^31.
-    const __m256d px = _mm256_cvtepi32_pd(ix);
-    const __m256d py = _mm256_cvtepi32_pd(iy);
-    const __m256d pz = _mm256_cvtepi32_pd(_mm256_castsi256_si128(zc));
-    const __m256d n = _mm256_cvtepi32_pd(_mm_and_si128(ic, _mm_set1_epi32(kSimdEdgeWeight - 1)));
-    const __m256d no_edge =
-        _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_cmplt_epi32(ic, _mm_set1_epi32(kSimdEdgeWeight))));
-
-    // Exact integers (see check_config in normals.cpp): both products are
-    // exact, so the fused form gives the scalar kernel's result bit for bit.
-    // The tests below that round use the same operations in the same order.
-    const __m256d cxx = _mm256_fmsub_pd(n, sxx, _mm256_mul_pd(px, px));
-    const __m256d cxy = _mm256_fmsub_pd(n, sxy, _mm256_mul_pd(px, py));
-    const __m256d cxz = _mm256_fmsub_pd(n, sxz, _mm256_mul_pd(px, pz));
-    const __m256d cyy = _mm256_fmsub_pd(n, syy, _mm256_mul_pd(py, py));
-    const __m256d cyz = _mm256_fmsub_pd(n, syz, _mm256_mul_pd(py, pz));
-    const __m256d czz = _mm256_fmsub_pd(n, szz, _mm256_mul_pd(pz, pz));
-    const __m256d tr = _mm256_add_pd(_mm256_add_pd(cxx, cyy), czz);
-    const __m256d m2 = _mm256_add_pd(_mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(cxx, cyy), _mm256_mul_pd(cxy, cxy)),
-                                                   _mm256_sub_pd(_mm256_mul_pd(cxx, czz), _mm256_mul_pd(cxz, cxz))),
-                                     _mm256_sub_pd(_mm256_mul_pd(cyy, czz), _mm256_mul_pd(cyz, cyz)));
-    const __m256d area = _mm256_cvtepi32_pd(areas);
-    const __m256d enough = _mm256_cmp_pd(n, _mm256_mul_pd(_mm256_set1_pd(k_.min_valid_fraction), area), _CMP_GE_OQ);
-    const __m256d spread = _mm256_and_pd(
-        _mm256_cmp_pd(tr, zero, _CMP_GT_OQ),
-        _mm256_cmp_pd(m2, _mm256_mul_pd(_mm256_set1_pd(kMinSpreadRatio), _mm256_mul_pd(tr, tr)), _CMP_GE_OQ));
-    quad.ok = _mm256_cvtpd_ps(_mm256_and_pd(_mm256_and_pd(_mm256_and_pd(enough, no_edge), spread), one));
-    // Exact in double; float keeps 24 bits of each, plenty for the eigen step.
-    quad.cov[0] = _mm256_cvtpd_ps(cxx);
-    quad.cov[1] = _mm256_cvtpd_ps(cxy);
-    quad.cov[2] = _mm256_cvtpd_ps(cxz);
-    quad.cov[3] = _mm256_cvtpd_ps(cyy);
-    quad.cov[4] = _mm256_cvtpd_ps(cyz);
-    quad.cov[5] = _mm256_cvtpd_ps(czz);
-    return quad;
-  }
-
-  [[nodiscard]] RowWindows row_windows(int v) const {
-    RowWindows wins;
-    for (int half = 0; half <= k_.max_half_window_px; ++half) {
-      const double* top = ring_slot(k_, max_int(v - half, 0));
-      const double* bottom = ring_slot(k_, min_int(v + half + 1, k_.height_px));
-      wins.top_left[half] = top - static_cast<Index>(half) * kSimdEntryWords;
-      wins.top_right[half] = top + static_cast<Index>(half + 1) * kSimdEntryWords;
-      wins.bottom_left[half] = bottom - static_cast<Index>(half) * kSimdEntryWords;
-      wins.bottom_right[half] = bottom + static_cast<Index>(half + 1) * kSimdEntryWords;
-    }
-    return wins;
-  }
-
   // Every window of row v. The last group overlaps the previous one when
   // w % 8 != 0; recomputing a pixel writes the same values, so that is harmless.
-  void output_row(int v) const {
-    const RowWindows wins = row_windows(v);
-    for (int g = 0; g < k_.width_px; g += 8) output_group8(wins, v, g + 8 <= k_.width_px ? g : k_.width_px - 8);
+  void output_row(int v, const Strip& strip) const {
+    const RowWindows wins = sums_.row_windows(v, strip.origin_px);
+    const int w = k_.width_px;
+    for (int g = strip.first_px; g < strip.end_px; g += 8) output_group8(wins, v, g + 8 <= w ? g : w - 8);
   }
 
   // Points and normals of pixels u..u+7 of row v, every window evaluated.
@@ -187,8 +64,8 @@ class WindowRows {
       store_xyz8(f_.points_m + out, nan, nan, nan);
       return;
     }
-    const Quad lo = covariance4(wins, v, u, _mm256_castps256_ps128(z8));
-    const Quad hi = covariance4(wins, v, u + 4, _mm256_extractf128_ps(z8, 1));
+    const Quad lo = sums_.covariance4(wins, v, u, _mm256_castps256_ps128(z8));
+    const Quad hi = sums_.covariance4(wins, v, u + 4, _mm256_extractf128_ps(z8, 1));
 
     const Sym3 cov{_mm256_set_m128(hi.cov[0], lo.cov[0]), _mm256_set_m128(hi.cov[1], lo.cov[1]),
                    _mm256_set_m128(hi.cov[2], lo.cov[2]), _mm256_set_m128(hi.cov[3], lo.cov[3]),
@@ -214,14 +91,14 @@ class WindowRows {
   // the 8 even ones' windows side by side; an odd column takes the normal of
   // the even pixel left of it. The last w % 16 pixels run output_group8 and
   // then the same rule one pixel at a time (copy_left).
-  void output_lattice_row(int v) const {
-    const RowWindows wins = row_windows(v);
+  void output_lattice_row(int v, const Strip& strip) const {
+    const RowWindows wins = sums_.row_windows(v, strip.origin_px);
     const int w = k_.width_px;
     const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
     const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
     const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
-    int g = 0;
-    for (; g + 16 <= w; g += 16) {
+    int g = strip.first_px;
+    for (; g + 16 <= strip.end_px; g += 16) {
       const __m256 za = _mm256_loadu_ps(depth_row + g);
       const __m256 zb = _mm256_loadu_ps(depth_row + g + 8);
       const __m256 valid_a = has_depth8(k_, za);
@@ -238,8 +115,8 @@ class WindowRows {
         store_xyz8(f_.normals + out + 24, nan, nan, nan);
         continue;
       }
-      const Quad lo = covariance4<2>(wins, v, g, _mm256_castps256_ps128(even));
-      const Quad hi = covariance4<2>(wins, v, g + 8, _mm256_extractf128_ps(even, 1));
+      const Quad lo = sums_.covariance4<2>(wins, v, g, _mm256_castps256_ps128(even));
+      const Quad hi = sums_.covariance4<2>(wins, v, g + 8, _mm256_extractf128_ps(even, 1));
       const __m256 ok_even =
           _mm256_and_ps(valid_even, _mm256_cmp_ps(_mm256_set_m128(hi.ok, lo.ok), _mm256_set1_ps(0.5f), _CMP_GT_OQ));
       if (_mm256_movemask_ps(ok_even) == 0) {
@@ -261,10 +138,10 @@ class WindowRows {
       const auto spread_b = [&](__m256 x) TRAVD_LAMBDA_INLINE { return _mm256_permutevar8x32_ps(x, second_half); };
       store_oriented(out, g, za, row_yf, _mm256_and_ps(valid_a, spread_a(ok_even)), spread_a(nx), spread_a(ny),
                      spread_a(nz));
-      store_oriented(out + 24, g + 8, zb, row_yf, _mm256_and_ps(valid_b, spread_b(ok_even)), spread_b(nx),
-                     spread_b(ny), spread_b(nz));
+      store_oriented(out + 24, g + 8, zb, row_yf, _mm256_and_ps(valid_b, spread_b(ok_even)), spread_b(nx), spread_b(ny),
+                     spread_b(nz));
     }
-    if (g == w) return;
+    if (g == strip.end_px) return;  // all but the last strip end on a multiple of 16
     const int tail = min_int(g, w - 8);
     for (int t = g; t < w; t += 8) output_group8(wins, v, t + 8 <= w ? t : w - 8);
     for (int u = tail | 1; u < w; u += 2) copy_left(v, u);
@@ -292,8 +169,8 @@ class WindowRows {
   TRAVD_INLINE void store_points8(Index out, int v, int u, __m256 z8, __m256 valid8) const {
     const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
     __m128 px_lo, py_lo, px_hi, py_hi;
-    point_xy4(v, u, _mm256_cvtps_pd(_mm256_castps256_ps128(z8)), px_lo, py_lo);
-    point_xy4(v, u + 4, _mm256_cvtps_pd(_mm256_extractf128_ps(z8, 1)), px_hi, py_hi);
+    point_xy4(k_, v, u, _mm256_cvtps_pd(_mm256_castps256_ps128(z8)), px_lo, py_lo);
+    point_xy4(k_, v, u + 4, _mm256_cvtps_pd(_mm256_extractf128_ps(z8, 1)), px_hi, py_hi);
     store_xyz8(f_.points_m + out, _mm256_blendv_ps(nan, _mm256_set_m128(px_hi, px_lo), valid8),
                _mm256_blendv_ps(nan, _mm256_set_m128(py_hi, py_lo), valid8), _mm256_blendv_ps(nan, z8, valid8));
   }
@@ -308,17 +185,18 @@ class WindowRows {
     const __m256 dot = _mm256_fmadd_ps(nx, ox, _mm256_fmadd_ps(ny, oy, _mm256_mul_ps(nz, z8)));
     const __m256 flip = _mm256_and_ps(_mm256_cmp_ps(dot, _mm256_setzero_ps(), _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
     store_xyz8(f_.normals + out, _mm256_blendv_ps(nan, _mm256_xor_ps(nx, flip), ok8),
-               _mm256_blendv_ps(nan, _mm256_xor_ps(ny, flip), ok8), _mm256_blendv_ps(nan, _mm256_xor_ps(nz, flip), ok8));
+               _mm256_blendv_ps(nan, _mm256_xor_ps(ny, flip), ok8),
+               _mm256_blendv_ps(nan, _mm256_xor_ps(nz, flip), ok8));
   }
 
   // A row whose windows are not evaluated (KernelView::evaluate_every_nth_row):
   // points as in output_row, normals those of the row above where both pixels
   // hold depth and that normal is valid.
-  void copy_row(int v) const {
+  void copy_row(int v, const Strip& strip) const {
     const int w = k_.width_px;
     const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
     const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
-    for (int g = 0; g < w; g += 8) {
+    for (int g = strip.first_px; g < strip.end_px; g += 8) {
       const int u = g + 8 <= w ? g : w - 8;
       const __m256 z8 = _mm256_loadu_ps(depth_row + u);
       const __m256 valid8 = has_depth8(k_, z8);
@@ -333,6 +211,7 @@ class WindowRows {
 
   const KernelView& k_;
   const KernelFrame& f_;
+  const WindowSums sums_;
 };
 
 }  // namespace
