@@ -6,17 +6,21 @@
 // covers a roughly constant metric patch (window_m).
 //
 // Numerics: point coordinates are quantised to a binary fixed point
-// (kPointQuantumM) and the integral images hold exact integers (in double
-// storage, all sums < 2^53). The window covariance N*S - P*P^T is therefore
-// exact whatever the distance from the camera, so there is none of the
-// cancellation that float E[xx]-E[x]^2 integral images suffer far from the
+// (kPointQuantumM) and the integral images hold exact integers (the scalar
+// kernel in double storage, all sums < 2^53; the AVX2 kernel as int64 words
+// modulo 2^64, whose window sums are exact and the same integers:
+// normals_kernel.hpp, kSimdEntryWords). The window covariance N*S - P*P^T is
+// therefore exact whatever the distance from the camera, so there is none of
+// the cancellation that float E[xx]-E[x]^2 integral images suffer far from the
 // origin; only the final 3x3 eigen problem runs in floating point.
 //
 // Contract: no I/O, no clock, no threads, no globals (one estimator per
 // thread). The estimator allocates every buffer in its constructor for the
 // intrinsics it is given; compute() then never allocates. Integral rows are
-// kept in a rolling band of 2 * max_half_window_px + 2 rows (1.6 MB at
-// 640 px, k = 12) rather than a full 25 MB image, so they stay in cache.
+// kept in a rolling band of 2 * max_half_window_px + 2 rows rather than a full
+// 25 MB image, so they stay in cache: 1.7 MB at 640 px, k = 12 for the scalar
+// kernel; the AVX2 kernel's entries are one 64-byte line and it works in
+// column strips (224 px at 640 px), so its band is 0.49 MB, within L2.
 //
 // Per pixel (u, v) with depth z:
 //   point   p = ((u - cx) / fx * z, (v - cy) / fy * z, z); NaN when z is 0,
@@ -86,7 +90,8 @@ struct NormalsConfig {
 // With q the largest |coordinate| in quanta (81921 at 10 m) and n = (2k+1)^2
 // pixels per window, the window terms N*S and P*P^T reach n^2 q^2 = 7.96e15
 // at k = 16, below 2^53 = 9.007e15; an image channel sums at most
-// 640*480*q^2 = 2.06e15. The constructor re-checks both bounds for the actual
+// 640*480*q^2 = 2.06e15; a window's P channel at most n q = 8.9e7 < 2^31 (the
+// AVX2 kernel packs two in an int64). The constructor re-checks both bounds for the actual
 // field of view, so optics with |x| or |y| > z at max_depth_m may be refused.
 inline constexpr double kPointQuantumM = 1.0 / 8192.0;
 inline constexpr double kMaxSupportedDepthM = 10.0;

@@ -1,24 +1,25 @@
 // AVX2 + FMA kernel of the integral-image normals (paper III-B, "packed
-// structures": here four doubles, since the sums must stay exact).
+// structures": here four 64-bit integers, since the sums must stay exact).
 //
 // Same steps and the same validity decisions as the scalar kernel in
 // normals_scalar.cpp (see normals_kernel.hpp); what differs is only how the work is
 // laid out:
+//   - the image is done in column strips (KernelView::strip_width_px), each a
+//     pass over all rows, so the band of integral rows stays in L2;
 //   - integral rows are built 4 pixels at a time: the point channels are formed
-//     side by side, transposed into one [x y z n][xx xy xz yy][yz zz e 0]
-//     entry per pixel, and added into the running row prefix as 3 vectors;
-//   - window sums are 12 aligned vector loads per pixel, then 4 pixels are
-//     transposed so the exact covariance and the validity tests run 4-wide;
+//     side by side as int64, transposed into one 64-byte entry per pixel
+//     [xx xy xz yy][yz zz x+2^32y z+2^32c] and added into the running row
+//     prefix as 2 vectors (normals_avx2_integral.hpp);
+//   - window sums are 8 aligned vector loads per pixel, then 4 pixels are
+//     transposed so the exact covariance and the validity tests run 4-wide
+//     (normals_avx2_window_sums.hpp);
 //   - the eigen step runs 8 pixels at a time in float on the exact covariance
-//     rounded to float: the smallest eigenvector of C is the dominant one of adj(C)
-//     (eigenvalues l2 l3 > l1 l3 >= l1 l2), so squaring adj(C) twice and
-//     applying the result to its largest column is power iteration of order 8;
-//     the error shrinks as (l1 / l2)^8, with no branches.
+//     rounded to float, by power iteration on adj(C) (normals_avx2_eigen.hpp).
 //
 // Only intrinsics and functions with internal linkage live here (see
 // normals_kernel.hpp for why nothing from Eigen or std may be instantiated);
-// the vector helpers and the eigen step are in normals_avx2_simd.hpp, the
-// evaluation of an output row's windows in normals_avx2_windows.hpp.
+// the vector helpers are in normals_avx2_simd.hpp, the evaluation of an output
+// row's windows in normals_avx2_windows.hpp.
 
 #include <immintrin.h>
 
