@@ -30,9 +30,6 @@ namespace {
 
 constexpr double kTwoPow53 = 9007199254740992.0;
 constexpr double kTwoPow31 = 2147483648.0;
-// The AVX2 kernel's band of integral rows (KernelView::strip_width_px): half
-// of a 1 MB L2, which also holds the rows of depth, points and normals in flight.
-constexpr std::size_t kStripBandBytes = 512 * 1024;
 constexpr double kInvQuantum = 1.0 / kPointQuantumM;
 static_assert(kInvQuantum == 8192.0, "the quantum must be a power of two so scaling is exact");
 
@@ -220,25 +217,9 @@ NormalEstimator::NormalEstimator(const NormalsConfig& config, const Intrinsics& 
   k.row_yf = m.row_yf.data();
 
   k.ring_rows = 2 * config.max_half_window_px + 2;
-  // Entries of an integral row over `columns` columns: pads on both sides
-  // (normals_kernel.hpp), and room for the AVX2 kernel's steps past the last column.
-  const auto row_entries = [](int columns) -> std::ptrdiff_t {
-    return nd::kRingPadEntries + ((columns + 1 + nd::kRingPadEntries + 7) / 8) * 8 + 8;
-  };
-  // The AVX2 kernel's strips: the widest multiple of 16 whose band fits
-  // kStripBandBytes (at least 64 columns), evened out over the strips.
-  const int margins = 2 * config.max_half_window_px + nd::kMinStripPx;
-  const auto band_bytes = [&](int strip) {
-    return static_cast<std::size_t>(k.ring_rows) * static_cast<std::size_t>(row_entries(strip + margins)) * 64;
-  };
-  k.strip_width_px = w;
-  if (simd && band_bytes(w) > kStripBandBytes) {
-    int widest = (w / 16) * 16;
-    while (widest > 64 && band_bytes(widest) > kStripBandBytes) widest -= 16;
-    const int strips = (w + widest - 1) / widest;
-    k.strip_width_px = std::min(widest, ((w + strips - 1) / strips + 15) / 16 * 16);
-  }
-  k.ring_row_entries = row_entries(k.strip_width_px == w ? w : k.strip_width_px + margins);
+  // Pads on both sides (normals_kernel.hpp), and room for the AVX2 kernel's
+  // 8-pixel steps past the last column.
+  k.ring_row_entries = nd::kRingPadEntries + ((w + 1 + nd::kRingPadEntries + 7) / 8) * 8 + 8;
   // The AVX2 kernel's entries are one cache line (kSimdEntryWords 64-bit
   // words), the scalar kernel's 1.5 (kEntryDoubles).
   const int entry_doubles = simd ? nd::kSimdEntryWords : nd::kEntryDoubles;

@@ -19,8 +19,7 @@
 // intrinsics it is given; compute() then never allocates. Integral rows are
 // kept in a rolling band of 2 * max_half_window_px + 2 rows rather than a full
 // 25 MB image, so they stay in cache: 1.7 MB at 640 px, k = 12 for the scalar
-// kernel; the AVX2 kernel's entries are one 64-byte line and it works in
-// column strips (224 px at 640 px), so its band is 0.49 MB, within L2.
+// kernel, 1.1 MB for the AVX2 kernel, whose entries are one 64-byte line.
 //
 // Per pixel (u, v) with depth z:
 //   point   p = ((u - cx) / fx * z, (v - cy) / fy * z, z); NaN when z is 0,

@@ -4,8 +4,6 @@
 // Same steps and the same validity decisions as the scalar kernel in
 // normals_scalar.cpp (see normals_kernel.hpp); what differs is only how the work is
 // laid out:
-//   - the image is done in column strips (KernelView::strip_width_px), each a
-//     pass over all rows, so the band of integral rows stays in L2;
 //   - integral rows are built 4 pixels at a time: the point channels are formed
 //     side by side as int64, transposed into one 64-byte entry per pixel
 //     [xx xy xz yy][yz zz x+2^32y z+2^32c] and added into the running row
@@ -38,28 +36,7 @@ class Avx2Kernel {
  public:
   Avx2Kernel(const KernelView& view, const KernelFrame& frame) : k_(view), f_(frame), rows_(view, frame) {}
 
-  // Column strips of strip_width_px (KernelView), each a pass over every
-  // row with its own band of integral rows, so the band stays in L2.
   void run() {
-    const int w = k_.width_px;
-    for (int first = 0; first < w;) {
-      int end = min_int(first + k_.strip_width_px, w);
-      if (w - end < kMinStripPx) end = w;  // no sliver: the last strip's tail needs 8 pixels of its own
-      run_strip(Strip{first, end, max_int(first - k_.max_half_window_px, 0)});
-      first = end;
-    }
-  }
-
- private:
-  // Integral rows over columns [origin_px, min(end_px + max_half_window_px,
-  // w)): every corner a window of the strip's pixels reads. Pixels past that
-  // only feed entries the pads overwrite.
-  void run_strip(const Strip& strip) {
-    cols_first_ = strip.origin_px;
-    cols_end_ = min_int(strip.end_px + k_.max_half_window_px, k_.width_px);
-    // Depths one group of 8 either side, for the edge flags' neighbours.
-    copy_first_ = max_int(cols_first_ - 8, 0);
-    copy_end_ = min_int(cols_end_ + 8, k_.width_px);
     double* first = ring_slot(k_, 0);
     const Index first_doubles = k_.ring_row_entries * kSimdEntryWords;
     for (Index i = 0; i < first_doubles; i += 4) _mm256_store_pd(first + i, _mm256_setzero_pd());
@@ -80,7 +57,7 @@ class Avx2Kernel {
       while (built < needed) {
         edge_flags(padded(k_.padded_rows, mid), padded(k_.padded_rows, down), padded(k_.jump_rows, jumps_above),
                    padded(k_.jump_rows, jumps_below));
-        build_integral_row(k_, built, padded(k_.padded_rows, mid), cols_first_, cols_end_);
+        build_integral_row(k_, built, padded(k_.padded_rows, mid));
         const int t = jumps_above;
         jumps_above = jumps_below;
         jumps_below = t;
@@ -90,10 +67,11 @@ class Avx2Kernel {
         load_row(padded(k_.padded_rows, down), built + 2);
         ++built;
       }
-      rows_.output(v, strip);
+      rows_.output(v);
     }
   }
 
+ private:
   [[nodiscard]] float* padded(float* rows, int row) const {
     return rows + static_cast<Index>(row) * k_.padded_row_floats + kRowPadFloats;
   }
@@ -104,28 +82,27 @@ class Avx2Kernel {
     return _mm256_and_ps(_mm256_and_ps(a_valid, b_valid), _mm256_cmp_ps(diff, limit, _CMP_GT_OQ));
   }
 
-  // Copies columns [copy_first_, copy_end_) of image row r into a padded
-  // buffer; rows outside the image are NaN (no depth). The pads themselves are
-  // NaN from construction and never written.
+  // Copies image row r into a padded buffer; rows outside the image are NaN
+  // (no depth). The pads themselves are NaN from construction and never written.
   void load_row(float* dst, int r) const {
-    const int end = copy_end_;
+    const int w = k_.width_px;
     if (r < 0 || r >= k_.height_px) {
       const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
-      int u = copy_first_;
-      for (; u + 8 <= end; u += 8) _mm256_storeu_ps(dst + u, nan);
-      for (; u < end; ++u) dst[u] = _mm256_cvtss_f32(nan);
+      int u = 0;
+      for (; u + 8 <= w; u += 8) _mm256_storeu_ps(dst + u, nan);
+      for (; u < w; ++u) dst[u] = _mm256_cvtss_f32(nan);
       return;
     }
-    const float* src = f_.depth_m + static_cast<Index>(r) * k_.width_px;
-    // The depth image is read once per strip, row by row, and usually cold:
+    const float* src = f_.depth_m + static_cast<Index>(r) * w;
+    // The depth image is read once, row by row, and usually cold:
     // ask for the row kPrefetchRows below while this one is copied.
     if (r + kPrefetchRows < k_.height_px) {
-      const char* ahead = reinterpret_cast<const char*>(src + static_cast<Index>(kPrefetchRows) * k_.width_px);
-      for (Index b = 4 * copy_first_; b < 4 * static_cast<Index>(end); b += 64) _mm_prefetch(ahead + b, _MM_HINT_T0);
+      const char* ahead = reinterpret_cast<const char*>(src + static_cast<Index>(kPrefetchRows) * w);
+      for (Index b = 0; b < 4 * static_cast<Index>(w); b += 64) _mm_prefetch(ahead + b, _MM_HINT_T0);
     }
-    int u = copy_first_;
-    for (; u + 8 <= end; u += 8) _mm256_storeu_ps(dst + u, _mm256_loadu_ps(src + u));
-    for (; u < end; ++u) dst[u] = src[u];
+    int u = 0;
+    for (; u + 8 <= w; u += 8) _mm256_storeu_ps(dst + u, _mm256_loadu_ps(src + u));
+    for (; u < w; ++u) dst[u] = src[u];
   }
 
   // Edge flags of row `mid`: each jump to the right and down neighbour is
@@ -134,9 +111,7 @@ class Avx2Kernel {
   void edge_flags(const float* mid, const float* down, const float* above, float* below) const {
     const __m256 one = _mm256_set1_ps(1.0f);
     float* right = k_.jump_rows + kRowPadFloats;  // row 0 of jump_rows: right-neighbour jumps
-    // Flags of columns [copy_first_, cols_end_) and a little past: those of
-    // cols_first_ .. are right, as their neighbours' depths were copied.
-    for (int u = copy_first_; u < cols_end_; u += 8) {
+    for (int u = 0; u < k_.width_px; u += 8) {
       const __m256 c = _mm256_loadu_ps(mid + u);
       const __m256 r = _mm256_loadu_ps(mid + u + 1);
       const __m256 b = _mm256_loadu_ps(down + u);
@@ -144,7 +119,7 @@ class Avx2Kernel {
       _mm256_storeu_ps(right + u, _mm256_and_ps(jumps(c, r, vc, has_depth8(k_, r)), one));
       _mm256_storeu_ps(below + u, _mm256_and_ps(jumps(c, b, vc, has_depth8(k_, b)), one));
     }
-    for (int u = copy_first_; u < cols_end_; u += 8) {
+    for (int u = 0; u < k_.width_px; u += 8) {
       const __m256 edge = _mm256_or_ps(_mm256_or_ps(_mm256_loadu_ps(right + u), _mm256_loadu_ps(right + u - 1)),
                                        _mm256_or_ps(_mm256_loadu_ps(above + u), _mm256_loadu_ps(below + u)));
       _mm256_storeu_ps(k_.edge_row + u, edge);
@@ -152,12 +127,6 @@ class Avx2Kernel {
   }
 
   static constexpr int kPrefetchRows = 4;
-
-  // The current strip's columns (run_strip).
-  int cols_first_ = 0;
-  int cols_end_ = 0;
-  int copy_first_ = 0;
-  int copy_end_ = 0;
 
   const KernelView& k_;
   const KernelFrame& f_;

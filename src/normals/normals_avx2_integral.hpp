@@ -40,10 +40,9 @@ TRAVD_INLINE void accumulate(const __m256i* above, __m256i* at, __m256i e0, __m2
   _mm256_store_si256(at + 1, _mm256_add_epi64(_mm256_load_si256(above + 1), acc1));
 }
 
-// Image row r -> integral row r + 1 over columns [cols_first, cols_end), the
-// entry of column u at u - cols_first + 1. Lanes past cols_end read the pads
-// or the neighbours' depths, and land in entries the pads overwrite.
-inline void build_integral_row(const KernelView& k, int r, const float* depth_row, int cols_first, int cols_end) {
+// Image row r -> integral row r + 1. Lanes past the last column read NaN
+// pads, contribute nothing and land in the slot's spare entries.
+TRAVD_INLINE void build_integral_row(const KernelView& k, int r, const float* depth_row) {
   const __m256i* prev = entries(ring_slot(k, r));
   __m256i* out = entries(ring_slot(k, r + 1));
   const __m128 min_depth = _mm_set1_ps(k.min_depth_f);
@@ -52,8 +51,7 @@ inline void build_integral_row(const KernelView& k, int r, const float* depth_ro
   const __m256d inv_quantum = _mm256_set1_pd(8192.0);
   __m256i acc0 = _mm256_setzero_si256();
   __m256i acc1 = _mm256_setzero_si256();
-  const int origin = cols_first;
-  for (int u = origin; u < cols_end; u += 4) {
+  for (int u = 0; u < k.width_px; u += 4) {
     const __m128 zf = _mm_loadu_ps(depth_row + u);
     const __m128 valid_f = _mm_and_ps(_mm_cmp_ps(zf, min_depth, _CMP_GE_OQ), _mm_cmp_ps(zf, max_depth, _CMP_LE_OQ));
     const __m256i valid = _mm256_cvtepi32_epi64(_mm_castps_si128(valid_f));
@@ -75,16 +73,15 @@ inline void build_integral_row(const KernelView& k, int r, const float* depth_ro
     __m256i packed_zc = _mm256_add_epi64(z, _mm256_slli_epi64(c, 32));
     transpose4(xx, xy, xz, yy);
     transpose4(yz, zz, packed_xy, packed_zc);
-    __m256i* at = out + 2 * static_cast<Index>(u - origin + 1);
-    const __m256i* above = prev + 2 * static_cast<Index>(u - origin + 1);
+    __m256i* at = out + 2 * static_cast<Index>(u + 1);
+    const __m256i* above = prev + 2 * static_cast<Index>(u + 1);
     accumulate(above, at, xx, yz, acc0, acc1);
     accumulate(above + 2, at + 2, xy, zz, acc0, acc1);
     accumulate(above + 4, at + 4, xz, packed_xy, acc0, acc1);
     accumulate(above + 6, at + 6, yy, packed_zc, acc0, acc1);
   }
-  // The right pad repeats the last entry (column w in the last strip), so
-  // the windows may read columns past w.
-  const int last_entry = cols_end - origin;
+  // The right pad repeats entry w, so the windows may read columns past w.
+  const int last_entry = k.width_px;
   const __m256i* last = out + 2 * static_cast<Index>(last_entry);
   const __m256i e0 = _mm256_load_si256(last);
   const __m256i e1 = _mm256_load_si256(last + 1);

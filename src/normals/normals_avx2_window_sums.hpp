@@ -26,14 +26,6 @@ TRAVD_INLINE void point_xy4(const KernelView& k, int v, int u4, __m256d zd, __m1
   py = _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_set1_pd(k.row_y[v]), zd));
 }
 
-// Output columns [first_px, end_px), from integral rows built over the
-// columns from origin_px on (KernelView::strip_width_px).
-struct Strip {
-  int first_px;
-  int end_px;
-  int origin_px;
-};
-
 class WindowSums {
  public:
   explicit WindowSums(const KernelView& view) : k_(view) {}
@@ -43,14 +35,11 @@ class WindowSums {
   // Pixel u's corners are these + u entries. Columns left of 0 and right of w
   // need no clipping: the ring's pads repeat entries 0 and w (see
   // normals_kernel.hpp), which is what clipping to the image would read.
-  // With column strips (Strip) the integral rows start at column origin_px:
-  // pixel u's corners are these + (u - origin_px) entries.
   struct RowWindows {
     const double* top_left[kMaxHalfWindowPx + 1];
     const double* top_right[kMaxHalfWindowPx + 1];
     const double* bottom_left[kMaxHalfWindowPx + 1];
     const double* bottom_right[kMaxHalfWindowPx + 1];
-    int origin_px;
   };
 
   // Validity and float covariance of 4 pixels starting at column u4.
@@ -88,7 +77,7 @@ class WindowSums {
     const __m128i row1 = _mm_min_epi32(_mm_add_epi32(_mm_set1_epi32(v + 1), half), _mm_set1_epi32(k_.height_px));
     const __m128i areas = _mm_mullo_epi32(_mm_sub_epi32(last, first), _mm_sub_epi32(row1, row0));
 
-    const Index at = static_cast<Index>(u4 - wins.origin_px) * kSimdEntryWords;
+    const Index at = static_cast<Index>(u4) * kSimdEntryWords;
     const auto sum = [&](int j, __m256i& s0, __m256i& s1) TRAVD_LAMBDA_INLINE {
       const int k = halves[j];
       const Index o = at + j * kStep * kSimdEntryWords;
@@ -152,10 +141,9 @@ class WindowSums {
     return quad;
   }
 
-  // The corner entries of row v's windows, integral rows from column origin_px.
-  [[nodiscard]] RowWindows row_windows(int v, int origin_px) const {
+  // The corner entries of row v's windows.
+  [[nodiscard]] RowWindows row_windows(int v) const {
     RowWindows wins;
-    wins.origin_px = origin_px;
     for (int half = 0; half <= k_.max_half_window_px; ++half) {
       const double* top = ring_slot(k_, max_int(v - half, 0));
       const double* bottom = ring_slot(k_, min_int(v + half + 1, k_.height_px));

@@ -1,10 +1,8 @@
 // Internal to the normals stage's AVX2 kernel (normals_avx2.cpp, also built
-// as normals_avx512vl.cpp): the evaluation of one output row's windows, over
-// one column strip, once the integral rows it needs are in the ring. Per row:
-// every window (output_row), only the even columns' (output_lattice_row: 8 windows of 16
-// pixels side by side, the odd columns taking the normal left of them), or
-// none (copy_row: the normals of the row above), as KernelView's
-// evaluate_every_nth_row / _column ask.
+// as normals_avx512vl.cpp): the evaluation of one output row's windows once
+// the integral rows it needs are in the ring. Per row: every window (output_row), only the even columns'
+// (output_lattice_row: 8 windows of 16 pixels side by side, the odd columns taking the normal left of them), or none
+// (copy_row: the normals of the row above), as KernelView's evaluate_every_nth_row / _column ask.
 //
 // Contract: as normals_avx2_simd.hpp (include only from that kernel's
 // translation unit; internal linkage, nothing from Eigen or std); the same
@@ -31,25 +29,24 @@ class WindowRows {
  public:
   WindowRows(const KernelView& view, const KernelFrame& frame) : k_(view), f_(frame), sums_(view) {}
 
-  // Points and normals of the strip's columns of image row v; needs integral
-  // rows v - k .. v + k + 1 over the strip's columns.
-  void output(int v, const Strip& strip) const {
+  // Points and normals of image row v; needs integral rows v - k .. v + k + 1.
+  void output(int v) const {
     if (v % k_.evaluate_every_nth_row != 0) {
-      copy_row(v, strip);
+      copy_row(v);
     } else if (k_.evaluate_every_nth_column == 2) {
-      output_lattice_row(v, strip);
+      output_lattice_row(v);
     } else {
-      output_row(v, strip);
+      output_row(v);
     }
   }
 
  private:
   // Every window of row v. The last group overlaps the previous one when
   // w % 8 != 0; recomputing a pixel writes the same values, so that is harmless.
-  void output_row(int v, const Strip& strip) const {
-    const RowWindows wins = sums_.row_windows(v, strip.origin_px);
+  void output_row(int v) const {
+    const RowWindows wins = sums_.row_windows(v);
     const int w = k_.width_px;
-    for (int g = strip.first_px; g < strip.end_px; g += 8) output_group8(wins, v, g + 8 <= w ? g : w - 8);
+    for (int g = 0; g < w; g += 8) output_group8(wins, v, g + 8 <= w ? g : w - 8);
   }
 
   // Points and normals of pixels u..u+7 of row v, every window evaluated.
@@ -91,14 +88,14 @@ class WindowRows {
   // the 8 even ones' windows side by side; an odd column takes the normal of
   // the even pixel left of it. The last w % 16 pixels run output_group8 and
   // then the same rule one pixel at a time (copy_left).
-  void output_lattice_row(int v, const Strip& strip) const {
-    const RowWindows wins = sums_.row_windows(v, strip.origin_px);
+  void output_lattice_row(int v) const {
+    const RowWindows wins = sums_.row_windows(v);
     const int w = k_.width_px;
     const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
     const __m256 nan = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fc00000));
     const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
-    int g = strip.first_px;
-    for (; g + 16 <= strip.end_px; g += 16) {
+    int g = 0;
+    for (; g + 16 <= w; g += 16) {
       const __m256 za = _mm256_loadu_ps(depth_row + g);
       const __m256 zb = _mm256_loadu_ps(depth_row + g + 8);
       const __m256 valid_a = has_depth8(k_, za);
@@ -141,7 +138,7 @@ class WindowRows {
       store_oriented(out + 24, g + 8, zb, row_yf, _mm256_and_ps(valid_b, spread_b(ok_even)), spread_b(nx), spread_b(ny),
                      spread_b(nz));
     }
-    if (g == strip.end_px) return;  // all but the last strip end on a multiple of 16
+    if (g == w) return;
     const int tail = min_int(g, w - 8);
     for (int t = g; t < w; t += 8) output_group8(wins, v, t + 8 <= w ? t : w - 8);
     for (int u = tail | 1; u < w; u += 2) copy_left(v, u);
@@ -192,11 +189,11 @@ class WindowRows {
   // A row whose windows are not evaluated (KernelView::evaluate_every_nth_row):
   // points as in output_row, normals those of the row above where both pixels
   // hold depth and that normal is valid.
-  void copy_row(int v, const Strip& strip) const {
+  void copy_row(int v) const {
     const int w = k_.width_px;
     const float* depth_row = f_.depth_m + static_cast<Index>(v) * w;
     const __m256 row_yf = _mm256_set1_ps(k_.row_yf[v]);
-    for (int g = strip.first_px; g < strip.end_px; g += 8) {
+    for (int g = 0; g < w; g += 8) {
       const int u = g + 8 <= w ? g : w - 8;
       const __m256 z8 = _mm256_loadu_ps(depth_row + u);
       const __m256 valid8 = has_depth8(k_, z8);

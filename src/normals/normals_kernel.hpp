@@ -66,9 +66,6 @@ static_assert((2 * kMaxHalfWindowPx + 1) * (2 * kMaxHalfWindowPx + 1) < kSimdEdg
 // Entries of padding on each side of an integral row (see KernelView::ring).
 inline constexpr int kRingPadEntries = kMaxHalfWindowPx;
 
-// The narrowest last strip (KernelView::strip_width_px).
-inline constexpr int kMinStripPx = 16;
-
 // Everything a kernel needs; owned by NormalEstimator::Impl, sized once.
 struct KernelView {
   int width_px = 0;
@@ -122,13 +119,6 @@ struct KernelView {
   double* ring = nullptr;
   int ring_rows = 0;
   std::ptrdiff_t ring_row_entries = 0;
-  // The AVX2 kernel works in column strips of strip_width_px (a multiple of
-  // 16, or width_px: one strip), the last one up to kMinStripPx - 1 wider,
-  // each a pass over all rows whose integral rows cover only its columns and
-  // max_half_window_px either side (sums are differences, so where a row's
-  // prefix starts does not matter). Why: the band of a 640-pixel row is 1.1 MB,
-  // more than this machine's 1 MB L2; ring_row_entries is sized for a strip.
-  int strip_width_px = 0;
 
   // AVX2 scratch (null for the scalar kernel), rows of padded_row_floats
   // floats with kRowPadFloats in front: two padded depth rows (pads NaN) and

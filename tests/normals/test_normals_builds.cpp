@@ -33,9 +33,8 @@ TEST_CASE("normals: the AVX-512VL build of the kernel equals the AVX2 build bit 
   if (!cpu_has_avx512vl()) WARN("CPU without AVX-512VL: kSimd runs the AVX2 build, compared with itself");
   const test::FloorBoxScene scene;
   unsigned seed = 1;
-  // 640, 203 and 1000 px run in 3, 1 and 5 column strips (KernelView::strip_width_px).
   for (const Intrinsics& k : {Intrinsics::kinect_default(640, 480), Intrinsics::kinect_default(203, 157),
-                              Intrinsics::kinect_default(8, 31), Intrinsics::kinect_default(1000, 90)}) {
+                              Intrinsics::kinect_default(8, 31)}) {
     INFO(k.width_px << "x" << k.height_px);
     for (int trial = 0; trial < 4; ++trial, ++seed) {
       INFO("seed " << seed);
