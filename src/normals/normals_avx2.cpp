@@ -1,30 +1,31 @@
 // AVX2 + FMA kernel of the integral-image normals (paper III-B, "packed
-// structures": here four doubles, since the sums must stay exact).
+// structures": here four 64-bit integers, since the sums must stay exact).
 //
 // Same steps and the same validity decisions as the scalar kernel in
 // normals_scalar.cpp (see normals_kernel.hpp); what differs is only how the work is
 // laid out:
 //   - integral rows are built 4 pixels at a time: the point channels are formed
-//     side by side, transposed into one [x y z n][xx xy xz yy][yz zz e 0]
-//     entry per pixel, and added into the running row prefix as 3 vectors;
-//   - window sums are 12 aligned vector loads per pixel, then 4 pixels are
-//     transposed so the exact covariance and the validity tests run 4-wide;
+//     side by side as int64, transposed into one 64-byte entry per pixel
+//     [xx xy xz yy][yz zz x+2^32y z+2^32c] and added into the running row
+//     prefix as 2 vectors (normals_avx2_integral.hpp);
+//   - window sums are 8 aligned vector loads per pixel, then 4 pixels are
+//     transposed so the exact covariance and the validity tests run 4-wide
+//     (normals_avx2_window_sums.hpp);
 //   - the eigen step runs 8 pixels at a time in float on the exact covariance
-//     rounded to float: the smallest eigenvector of C is the dominant one of adj(C)
-//     (eigenvalues l2 l3 > l1 l3 >= l1 l2), so squaring adj(C) twice and
-//     applying the result to its largest column is power iteration of order 8;
-//     the error shrinks as (l1 / l2)^8, with no branches.
+//     rounded to float, by power iteration on adj(C) (normals_avx2_eigen.hpp).
 //
 // Only intrinsics and functions with internal linkage live here (see
 // normals_kernel.hpp for why nothing from Eigen or std may be instantiated);
-// the vector helpers and the eigen step are in normals_avx2_simd.hpp, the
-// evaluation of an output row's windows in normals_avx2_windows.hpp.
+// the vector helpers are in normals_avx2_simd.hpp, the evaluation of an output
+// row's windows in normals_avx2_windows.hpp.
 
 #include <immintrin.h>
 
 #include <cstddef>
 
+#include "normals/normals_avx2_integral.hpp"
 #include "normals/normals_avx2_simd.hpp"
+#include "normals/normals_avx2_window_sums.hpp"
 #include "normals/normals_avx2_windows.hpp"
 #include "normals/normals_kernel.hpp"
 
@@ -37,7 +38,7 @@ class Avx2Kernel {
 
   void run() {
     double* first = ring_slot(k_, 0);
-    const Index first_doubles = k_.ring_row_entries * kEntryDoubles;
+    const Index first_doubles = k_.ring_row_entries * kSimdEntryWords;
     for (Index i = 0; i < first_doubles; i += 4) _mm256_store_pd(first + i, _mm256_setzero_pd());
 
     // Padded depth rows r and r + 1 around the integral row being built, and
@@ -56,7 +57,7 @@ class Avx2Kernel {
       while (built < needed) {
         edge_flags(padded(k_.padded_rows, mid), padded(k_.padded_rows, down), padded(k_.jump_rows, jumps_above),
                    padded(k_.jump_rows, jumps_below));
-        build_integral_row(built, padded(k_.padded_rows, mid));
+        build_integral_row(k_, built, padded(k_.padded_rows, mid));
         const int t = jumps_above;
         jumps_above = jumps_below;
         jumps_below = t;
@@ -93,6 +94,12 @@ class Avx2Kernel {
       return;
     }
     const float* src = f_.depth_m + static_cast<Index>(r) * w;
+    // The depth image is read once, row by row, and usually cold:
+    // ask for the row kPrefetchRows below while this one is copied.
+    if (r + kPrefetchRows < k_.height_px) {
+      const char* ahead = reinterpret_cast<const char*>(src + static_cast<Index>(kPrefetchRows) * w);
+      for (Index b = 0; b < 4 * static_cast<Index>(w); b += 64) _mm_prefetch(ahead + b, _MM_HINT_T0);
+    }
     int u = 0;
     for (; u + 8 <= w; u += 8) _mm256_storeu_ps(dst + u, _mm256_loadu_ps(src + u));
     for (; u < w; ++u) dst[u] = src[u];
@@ -119,68 +126,7 @@ class Avx2Kernel {
     }
   }
 
-  // Image row r -> integral row r + 1. Lanes past the last column read NaN
-  // pads, contribute nothing and land in the slot's spare entries.
-  void build_integral_row(int r, const float* depth_row) const {
-    const double* prev = ring_slot(k_, r);
-    double* out = ring_slot(k_, r + 1);
-    const __m128 min_depth = _mm_set1_ps(k_.min_depth_f);
-    const __m128 max_depth = _mm_set1_ps(k_.max_depth_f);
-    const __m256d row_yq = _mm256_set1_pd(k_.row_yq[r]);
-    const __m256d inv_quantum = _mm256_set1_pd(8192.0);
-    const __m256d one = _mm256_set1_pd(1.0);
-    __m256d acc0 = _mm256_setzero_pd();
-    __m256d acc1 = _mm256_setzero_pd();
-    __m256d acc2 = _mm256_setzero_pd();
-    for (int u = 0; u < k_.width_px; u += 4) {
-      const __m128 zf = _mm_loadu_ps(depth_row + u);
-      const __m128 valid_f = _mm_and_ps(_mm_cmp_ps(zf, min_depth, _CMP_GE_OQ), _mm_cmp_ps(zf, max_depth, _CMP_LE_OQ));
-      const __m256d valid = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_castps_si128(valid_f)));
-      const __m256d zd = _mm256_cvtps_pd(zf);
-      __m256d x = _mm256_and_pd(round_half_even(_mm256_mul_pd(_mm256_loadu_pd(k_.col_xq + u), zd)), valid);
-      __m256d y = _mm256_and_pd(round_half_even(_mm256_mul_pd(row_yq, zd)), valid);
-      __m256d z = _mm256_and_pd(round_half_even(_mm256_mul_pd(zd, inv_quantum)), valid);
-      __m256d n = _mm256_and_pd(one, valid);
-      __m256d xx = _mm256_mul_pd(x, x);
-      __m256d xy = _mm256_mul_pd(x, y);
-      __m256d xz = _mm256_mul_pd(x, z);
-      __m256d yy = _mm256_mul_pd(y, y);
-      __m256d yz = _mm256_mul_pd(y, z);
-      __m256d zz = _mm256_mul_pd(z, z);
-      __m256d edges = _mm256_cvtps_pd(_mm_loadu_ps(k_.edge_row + u));
-      __m256d spare = _mm256_setzero_pd();
-      transpose4(x, y, z, n);
-      transpose4(xx, xy, xz, yy);
-      transpose4(yz, zz, edges, spare);
-      Index at = static_cast<Index>(u + 1) * kEntryDoubles;
-      accumulate(prev, out, at, x, xx, yz, acc0, acc1, acc2);
-      accumulate(prev, out, at + kEntryDoubles, y, xy, zz, acc0, acc1, acc2);
-      accumulate(prev, out, at + 2 * kEntryDoubles, z, xz, edges, acc0, acc1, acc2);
-      accumulate(prev, out, at + 3 * kEntryDoubles, n, yy, spare, acc0, acc1, acc2);
-    }
-    // The right pad repeats entry w, so output_row may read columns past w.
-    const double* last = out + static_cast<Index>(k_.width_px) * kEntryDoubles;
-    const __m256d e0 = _mm256_load_pd(last);
-    const __m256d e1 = _mm256_load_pd(last + 4);
-    const __m256d e2 = _mm256_load_pd(last + 8);
-    for (int j = 1; j <= kRingPadEntries; ++j) {
-      double* pad = out + static_cast<Index>(k_.width_px + j) * kEntryDoubles;
-      _mm256_store_pd(pad, e0);
-      _mm256_store_pd(pad + 4, e1);
-      _mm256_store_pd(pad + 8, e2);
-    }
-  }
-
-  // One pixel's entry into the running row prefix, plus the integral row above.
-  TRAVD_INLINE static void accumulate(const double* prev, double* out, Index at, __m256d e0, __m256d e1, __m256d e2,
-                                      __m256d& acc0, __m256d& acc1, __m256d& acc2) {
-    acc0 = _mm256_add_pd(acc0, e0);
-    acc1 = _mm256_add_pd(acc1, e1);
-    acc2 = _mm256_add_pd(acc2, e2);
-    _mm256_store_pd(out + at, _mm256_add_pd(_mm256_load_pd(prev + at), acc0));
-    _mm256_store_pd(out + at + 4, _mm256_add_pd(_mm256_load_pd(prev + at + 4), acc1));
-    _mm256_store_pd(out + at + 8, _mm256_add_pd(_mm256_load_pd(prev + at + 8), acc2));
-  }
+  static constexpr int kPrefetchRows = 4;
 
   const KernelView& k_;
   const KernelFrame& f_;

@@ -1,14 +1,12 @@
 // Internal to the normals stage's AVX2 kernel (normals_avx2.cpp, also built
 // as normals_avx512vl.cpp): its vector helpers, the 4x4 transposes, the packed
-// xyz store, the window sum and the branch-free eigen step.
+// xyz store and load, the exact int64 conversions and the window sum (the
+// eigen step is in normals_avx2_eigen.hpp).
 //
 // Contract: include only from a translation unit built with -mavx2 -mfma (or
 // more), inside nothing; everything here has internal linkage and is meant to
 // be inlined, and nothing from Eigen or std is used (normals_kernel.hpp says
-// why). The eigen step: the smallest eigenvector of C is the dominant one of
-// adj(C) (eigenvalues l2 l3 > l1 l3 >= l1 l2), so squaring adj(C) twice and
-// applying the result to its largest column is power iteration of order 8; the
-// error shrinks as (l1 / l2)^8.
+// why).
 #pragma once
 
 #include <immintrin.h>
@@ -29,9 +27,10 @@ using Index = std::ptrdiff_t;
 TRAVD_INLINE int min_int(int a, int b) { return a < b ? a : b; }
 TRAVD_INLINE int max_int(int a, int b) { return a > b ? a : b; }
 
-// Start of integral row `integral_row` in the ring (KernelView::ring).
+// Start of integral row `integral_row` in the ring (KernelView::ring), whose
+// entries have this kernel's layout (kSimdEntryWords).
 TRAVD_INLINE double* ring_slot(const KernelView& k, int integral_row) {
-  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kEntryDoubles;
+  return k.ring + static_cast<Index>(integral_row % k.ring_rows) * k.ring_row_entries * kSimdEntryWords;
 }
 
 // All ones in the lanes whose depth is in [min_depth_f, max_depth_f] (NaN fails).
@@ -40,8 +39,21 @@ TRAVD_INLINE __m256 has_depth8(const KernelView& k, __m256 z) {
                        _mm256_cmp_ps(z, _mm256_set1_ps(k.max_depth_f), _CMP_LE_OQ));
 }
 
-TRAVD_INLINE __m256d round_half_even(__m256d v) {
-  return _mm256_round_pd(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+// 1.5 * 2^52 and its bits: adding it to a double of magnitude below 2^51
+// rounds that to an integer (half to even) held in the low mantissa bits, so
+// the bits minus kRoundingShiftBits are the integer as int64; the reverse
+// turns an int64 below 2^51 into its double exactly.
+inline constexpr double kRoundingShift = 6755399441055744.0;
+inline constexpr long long kRoundingShiftBits = 0x4338000000000000LL;
+
+// An exact int64 -> double for |v| < 2^51 (one instruction with AVX-512DQ).
+TRAVD_INLINE __m256d int64_to_double(__m256i v) {
+#if defined(__AVX512DQ__) && defined(__AVX512VL__)
+  return _mm256_cvtepi64_pd(v);
+#else
+  return _mm256_sub_pd(_mm256_castsi256_pd(_mm256_add_epi64(v, _mm256_set1_epi64x(kRoundingShiftBits))),
+                       _mm256_set1_pd(kRoundingShift));
+#endif
 }
 
 // Rows r0..r3 become columns: afterwards r_i holds lane i of each input.
@@ -56,7 +68,50 @@ TRAVD_INLINE void transpose4(__m256d& r0, __m256d& r1, __m256d& r2, __m256d& r3)
   r3 = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
-// Eight (x, y, z) triples to 24 packed floats.
+// The int64 form of transpose4 (the same moves of 64-bit lanes).
+TRAVD_INLINE void transpose4(__m256i& r0, __m256i& r1, __m256i& r2, __m256i& r3) {
+  __m256d d0 = _mm256_castsi256_pd(r0);
+  __m256d d1 = _mm256_castsi256_pd(r1);
+  __m256d d2 = _mm256_castsi256_pd(r2);
+  __m256d d3 = _mm256_castsi256_pd(r3);
+  transpose4(d0, d1, d2, d3);
+  r0 = _mm256_castpd_si256(d0);
+  r1 = _mm256_castpd_si256(d1);
+  r2 = _mm256_castpd_si256(d2);
+  r3 = _mm256_castpd_si256(d3);
+}
+
+// Eight (x, y, z) triples to 24 packed floats, and back (load_xyz8). Pure
+// data movement, so the AVX-512VL build's two-source permutes (6 operations
+// instead of 15) store the very same bits.
+#if defined(__AVX512VL__)
+TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
+  // Lanes taken from y are numbered 8..15; the third operand's lanes are filled in under the mask.
+  const __m256 o0 = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(x, _mm256_setr_epi32(0, 8, 0, 1, 9, 0, 2, 10), y),
+                                               0x24, _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 0, 0), z);
+  const __m256 o1 =
+      _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(x, _mm256_setr_epi32(0, 3, 11, 0, 4, 12, 0, 5), y), 0x49,
+                                 _mm256_setr_epi32(2, 0, 0, 3, 0, 0, 4, 0), z);
+  const __m256 o2 =
+      _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(x, _mm256_setr_epi32(13, 0, 6, 14, 0, 7, 15, 0), y), 0x92,
+                                 _mm256_setr_epi32(0, 5, 0, 0, 6, 0, 0, 7), z);
+  _mm256_storeu_ps(dst, o0);
+  _mm256_storeu_ps(dst + 8, o1);
+  _mm256_storeu_ps(dst + 16, o2);
+}
+
+TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
+  const __m256 o0 = _mm256_loadu_ps(src);
+  const __m256 o1 = _mm256_loadu_ps(src + 8);
+  const __m256 o2 = _mm256_loadu_ps(src + 16);
+  x = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(o0, _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 0, 0), o1), 0xc0,
+                                 _mm256_setr_epi32(0, 0, 0, 0, 0, 0, 2, 5), o2);
+  y = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(o0, _mm256_setr_epi32(1, 4, 7, 10, 13, 0, 0, 0), o1), 0xe0,
+                                 _mm256_setr_epi32(0, 0, 0, 0, 0, 0, 3, 6), o2);
+  z = _mm256_mask_permutexvar_ps(_mm256_permutex2var_ps(o0, _mm256_setr_epi32(2, 5, 8, 11, 14, 0, 0, 0), o1), 0xe0,
+                                 _mm256_setr_epi32(0, 0, 0, 0, 0, 1, 4, 7), o2);
+}
+#else
 TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
   const __m256i i0 = _mm256_setr_epi32(0, 0, 0, 1, 1, 1, 2, 2);
   const __m256i i1 = _mm256_setr_epi32(2, 3, 3, 3, 4, 4, 4, 5);
@@ -75,7 +130,6 @@ TRAVD_INLINE void store_xyz8(float* dst, __m256 x, __m256 y, __m256 z) {
   _mm256_storeu_ps(dst + 16, o2);
 }
 
-// 24 packed floats to eight (x, y, z) triples: the inverse of store_xyz8.
 TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
   const __m256 o0 = _mm256_loadu_ps(src);
   const __m256 o1 = _mm256_loadu_ps(src + 8);
@@ -87,81 +141,19 @@ TRAVD_INLINE void load_xyz8(const float* src, __m256& x, __m256& y, __m256& z) {
   z = _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(o0, o1, 0x49), o2, 0x92),
                                _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
 }
+#endif
 
-// Sums of one integral entry over the window whose corner entries are at
-// t0 / t1 (top row, left / right column) and b0 / b1 (bottom row):
-// (B[c1] - B[c0]) - (T[c1] - T[c0]), each difference a partial sum below
-// 2^53, so exact.
-TRAVD_INLINE void window_sum(const double* t0, const double* t1, const double* b0, const double* b1, __m256d& s0,
-                             __m256d& s1, __m256d& s2) {
-  s0 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1), _mm256_load_pd(b0)),
-                     _mm256_sub_pd(_mm256_load_pd(t1), _mm256_load_pd(t0)));
-  s1 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 4), _mm256_load_pd(b0 + 4)),
-                     _mm256_sub_pd(_mm256_load_pd(t1 + 4), _mm256_load_pd(t0 + 4)));
-  s2 = _mm256_sub_pd(_mm256_sub_pd(_mm256_load_pd(b1 + 8), _mm256_load_pd(b0 + 8)),
-                     _mm256_sub_pd(_mm256_load_pd(t1 + 8), _mm256_load_pd(t0 + 8)));
-}
-
-struct Sym3 {
-  __m256 xx, xy, xz, yy, yz, zz;
-};
-
-TRAVD_INLINE Sym3 square(const Sym3& a) {
-  Sym3 b;
-  b.xx = _mm256_fmadd_ps(a.xx, a.xx, _mm256_fmadd_ps(a.xy, a.xy, _mm256_mul_ps(a.xz, a.xz)));
-  b.xy = _mm256_fmadd_ps(a.xx, a.xy, _mm256_fmadd_ps(a.xy, a.yy, _mm256_mul_ps(a.xz, a.yz)));
-  b.xz = _mm256_fmadd_ps(a.xx, a.xz, _mm256_fmadd_ps(a.xy, a.yz, _mm256_mul_ps(a.xz, a.zz)));
-  b.yy = _mm256_fmadd_ps(a.xy, a.xy, _mm256_fmadd_ps(a.yy, a.yy, _mm256_mul_ps(a.yz, a.yz)));
-  b.yz = _mm256_fmadd_ps(a.xy, a.xz, _mm256_fmadd_ps(a.yy, a.yz, _mm256_mul_ps(a.yz, a.zz)));
-  b.zz = _mm256_fmadd_ps(a.xz, a.xz, _mm256_fmadd_ps(a.yz, a.yz, _mm256_mul_ps(a.zz, a.zz)));
-  return b;
-}
-
-// Unit eigenvector of the smallest eigenvalue of 8 covariances. C needs no
-// scaling: its entries are below 2^53 ~ 9e15, so adj(C) stays below 1e32, and
-// for a window that passed the spread test adj(C) is not small (its trace is
-// m2 >= 1e-3 tr^2 with tr >= 1 quantum^2).
-TRAVD_INLINE void smallest_eigenvector(const Sym3& c, __m256& nx, __m256& ny, __m256& nz) {
-  Sym3 a;
-  a.xx = _mm256_fmsub_ps(c.yy, c.zz, _mm256_mul_ps(c.yz, c.yz));
-  a.xy = _mm256_fmsub_ps(c.xz, c.yz, _mm256_mul_ps(c.xy, c.zz));
-  a.xz = _mm256_fmsub_ps(c.xy, c.yz, _mm256_mul_ps(c.xz, c.yy));
-  a.yy = _mm256_fmsub_ps(c.xx, c.zz, _mm256_mul_ps(c.xz, c.xz));
-  a.yz = _mm256_fmsub_ps(c.xy, c.xz, _mm256_mul_ps(c.xx, c.yz));
-  a.zz = _mm256_fmsub_ps(c.xx, c.yy, _mm256_mul_ps(c.xy, c.xy));
-  // Scale adj(C) to trace ~1 (any scale will do, so the 12-bit reciprocal is
-  // enough) so that adj^8 neither overflows nor underflows.
-  const __m256 inv_trace = _mm256_rcp_ps(_mm256_add_ps(_mm256_add_ps(a.xx, a.yy), a.zz));
-  a.xx = _mm256_mul_ps(a.xx, inv_trace);
-  a.xy = _mm256_mul_ps(a.xy, inv_trace);
-  a.xz = _mm256_mul_ps(a.xz, inv_trace);
-  a.yy = _mm256_mul_ps(a.yy, inv_trace);
-  a.yz = _mm256_mul_ps(a.yz, inv_trace);
-  a.zz = _mm256_mul_ps(a.zz, inv_trace);
-  const Sym3 b = square(square(a));  // adj^4 / tr^4
-
-  // The column with the largest diagonal has the largest share of the
-  // dominant eigenvector; one more product gives adj^8 applied to a basis vector.
-  const __m256 pick_y = _mm256_cmp_ps(b.yy, b.xx, _CMP_GT_OQ);
-  const __m256 diag_xy = _mm256_max_ps(b.xx, b.yy);
-  const __m256 pick_z = _mm256_cmp_ps(b.zz, diag_xy, _CMP_GT_OQ);
-  __m256 vx = _mm256_blendv_ps(b.xx, b.xy, pick_y);
-  __m256 vy = _mm256_blendv_ps(b.xy, b.yy, pick_y);
-  __m256 vz = _mm256_blendv_ps(b.xz, b.yz, pick_y);
-  vx = _mm256_blendv_ps(vx, b.xz, pick_z);
-  vy = _mm256_blendv_ps(vy, b.yz, pick_z);
-  vz = _mm256_blendv_ps(vz, b.zz, pick_z);
-  const __m256 wx = _mm256_fmadd_ps(b.xx, vx, _mm256_fmadd_ps(b.xy, vy, _mm256_mul_ps(b.xz, vz)));
-  const __m256 wy = _mm256_fmadd_ps(b.xy, vx, _mm256_fmadd_ps(b.yy, vy, _mm256_mul_ps(b.yz, vz)));
-  const __m256 wz = _mm256_fmadd_ps(b.xz, vx, _mm256_fmadd_ps(b.yz, vy, _mm256_mul_ps(b.zz, vz)));
-  const __m256 len2 = _mm256_fmadd_ps(wx, wx, _mm256_fmadd_ps(wy, wy, _mm256_mul_ps(wz, wz)));
-  // rsqrt plus one Newton step: |n| = 1 to ~1e-7, far cheaper than sqrt + div.
-  const __m256 r = _mm256_rsqrt_ps(len2);
-  const __m256 inv_len = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), r),
-                                       _mm256_fnmadd_ps(_mm256_mul_ps(len2, r), r, _mm256_set1_ps(3.0f)));
-  nx = _mm256_mul_ps(wx, inv_len);
-  ny = _mm256_mul_ps(wy, inv_len);
-  nz = _mm256_mul_ps(wz, inv_len);
+// Sums of one integral entry (kSimdEntryWords layout: two vectors of four
+// int64) over the window whose corner entries are at t0 / t1 (top row, left /
+// right column) and b0 / b1 (bottom row): (B[c1] - B[c0]) - (T[c1] - T[c0]),
+// modulo 2^64, exact because every window sum is far below 2^63
+// (normals_kernel.hpp).
+TRAVD_INLINE void window_sum(const double* t0, const double* t1, const double* b0, const double* b1, __m256i& s0,
+                             __m256i& s1) {
+  const auto at = [](const double* e, int half)
+                      TRAVD_LAMBDA_INLINE { return _mm256_load_si256(reinterpret_cast<const __m256i*>(e) + half); };
+  s0 = _mm256_sub_epi64(_mm256_sub_epi64(at(b1, 0), at(b0, 0)), _mm256_sub_epi64(at(t1, 0), at(t0, 0)));
+  s1 = _mm256_sub_epi64(_mm256_sub_epi64(at(b1, 1), at(b0, 1)), _mm256_sub_epi64(at(t1, 1), at(t0, 1)));
 }
 
 }  // namespace
