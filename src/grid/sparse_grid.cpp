@@ -16,6 +16,8 @@ namespace {
 
 namespace gd = grid_detail;
 static_assert(kMaxCellIndex == gd::kIndexBias - 1);
+// The fewest hash slots a frame uses.
+constexpr std::size_t kMinSlots = std::size_t{1} << 12;
 
 }  // namespace
 
@@ -30,24 +32,23 @@ SparseGrid::SparseGrid(const GridConfig& config, GridPath path)
   if (config.skip_odd_rows_min_rows_per_cell < 0) {
     throw std::invalid_argument("grid skip_odd_rows_min_rows_per_cell must be >= 0");
   }
-  resize_table(std::size_t{1} << 14);
+  use_slots(kMinSlots);
 }
 
-void SparseGrid::resize_table(std::size_t slots) {
+// The first `slots` (a power of two) slots, emptied; the table grows to hold
+// them if it must (reserve() sizes it, so only a frame beyond that allocates).
+void SparseGrid::use_slots(std::size_t slots) {
+  if (slots > slot_cell_.size()) slot_cell_.resize(slots);
   slot_bits_ = std::countr_zero(slots);
-  slot_key_.assign(slots, 0);
-  slot_cell_.assign(slots, 0);
+  std::fill_n(slot_cell_.begin(), slots, 0u);
 }
 
 void SparseGrid::reserve(std::size_t max_points, std::size_t max_columns) {
-  // A frame has far fewer cells than points; a quarter of the points is a
-  // generous bound for a depth image, and the table grows if ever exceeded.
+  // A frame has far fewer cells than points; a sixteenth of the points is a
   // generous bound for a depth image (a 640x480 frame makes about 8000), and
-  // the table grows if ever exceeded. A small table stays in cache.
+  // the table grows if ever exceeded.
   const std::size_t max_cells = std::clamp<std::size_t>(max_points / 16, 1024, 32768);
-  std::size_t slots = std::size_t{1} << 14;
-  while (slots < 2 * max_cells) slots <<= 1;
-  if (slots > slot_key_.size()) resize_table(slots);
+  if (slot_cell_.size() < 2 * max_cells) slot_cell_.resize(std::bit_ceil(2 * max_cells));
   accumulators_.reserve(max_cells);
   cell_order_.reserve(max_cells);
   cells_.reserve(max_cells);
@@ -63,33 +64,35 @@ std::int64_t SparseGrid::find_column(std::int32_t ix, std::int32_t iy) const {
   return box_column_[static_cast<std::size_t>(by * box_width_ + bx)];
 }
 
-std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz) {
-  const std::uint64_t stored = key + 1;
-  const std::size_t mask = slot_key_.size() - 1;
+std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key) {
+  const std::size_t mask = (std::size_t{1} << slot_bits_) - 1;
   std::size_t s = slot_of(key);
   for (;; s = (s + 1) & mask) {
-    if (slot_key_[s] == stored) return slot_cell_[s];
-    if (slot_key_[s] == 0) break;
+    const std::uint32_t c = slot_cell_[s];
+    if (c == 0) break;
+    if (accumulators_[c - 1].key == key) return c - 1;
   }
-  if (2 * (accumulators_.size() + 1) > slot_key_.size()) {
-    // Keep the table at most half full; growing reallocates (first frames only).
-    std::vector<std::uint64_t> keys;
-    keys.reserve(accumulators_.size());
-    for (const Accumulator& a : accumulators_) keys.push_back(gd::pack_cell_key(a.ix, a.iy, a.iz));
-    resize_table(slot_key_.size() * 2);
-    for (std::size_t c = 0; c < keys.size(); ++c) {
-      const std::size_t m = slot_key_.size() - 1;
-      std::size_t t = slot_of(keys[c]);
-      while (slot_key_[t] != 0) t = (t + 1) & m;
-      slot_key_[t] = keys[c] + 1;
-      slot_cell_[t] = static_cast<std::uint32_t>(c);
+  if (2 * (accumulators_.size() + 1) > mask + 1) {
+    // Keep the slots in use at most half full: twice as many, and every cell
+    // entered again (a frame with more cells than the last one's by far).
+    use_slots(2 * (mask + 1));
+    const std::size_t m = (std::size_t{1} << slot_bits_) - 1;
+    for (std::size_t c = 0; c < accumulators_.size(); ++c) {
+      std::size_t t = slot_of(accumulators_[c].key);
+      while (slot_cell_[t] != 0) t = (t + 1) & m;
+      slot_cell_[t] = static_cast<std::uint32_t>(c + 1);
     }
-    return find_or_add_cell(key, ix, iy, iz);
+    return find_or_add_cell(key);
   }
-  slot_key_[s] = stored;
+  // A new cell: the bounding box of the columns grows to hold it.
+  const std::int32_t ix = gd::unpack_cell_index(key, 2), iy = gd::unpack_cell_index(key, 1);
+  min_ix_ = std::min(min_ix_, ix);
+  max_ix_ = std::max(max_ix_, ix);
+  min_iy_ = std::min(min_iy_, iy);
+  max_iy_ = std::max(max_iy_, iy);
+  accumulators_.push_back(Accumulator{{0.0f, 0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f, 0.0f}, key, 0, 0});
   slot_cell_[s] = static_cast<std::uint32_t>(accumulators_.size());
-  accumulators_.push_back(Accumulator{{0.0f, 0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.0f, 0.0f}, 0, 0, ix, iy, iz});
-  return slot_cell_[s];
+  return static_cast<std::uint32_t>(accumulators_.size() - 1);
 }
 
 void SparseGrid::build(std::span<const Eigen::Vector3f> points_cam, std::span<const Eigen::Vector3f> normals_cam,
@@ -110,19 +113,11 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
   if (points.size() != normals.size()) throw std::invalid_argument("grid: points and normals differ in size");
   columns_.clear();
   cells_.clear();
-  // Empty the table by clearing just the slots of last frame's cells (far
-  // fewer than the slots). Each probe finds its key: zeros left by earlier
-  // removals are stepped over, never taken for the end of a chain.
-  {
-    const std::size_t mask = slot_key_.size() - 1;
-    for (const Accumulator& a : accumulators_) {
-      const std::uint64_t key = gd::pack_cell_key(a.ix, a.iy, a.iz);
-      std::size_t s = slot_of(key);
-      while (slot_key_[s] != key + 1) s = (s + 1) & mask;
-      slot_key_[s] = 0;
-    }
-    accumulators_.clear();
-  }
+  // Slots for 4x the last frame's cells (consecutive frames hold about as
+  // many), emptied: a small table stays in cache. A frame with more cells
+  // doubles it as it goes (find_or_add_cell).
+  use_slots(std::clamp<std::size_t>(std::bit_ceil(4 * accumulators_.size() + 1), kMinSlots, slot_cell_.size()));
+  accumulators_.clear();
 
   accumulate(points, normals, rotation, translation, kTransform, image);
   const std::int32_t min_ix = min_ix_, max_ix = max_ix_, min_iy = min_iy_, max_iy = max_iy_;
@@ -148,8 +143,8 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
   // Pass 2: counting sort of the cells by column, then by z inside a column
   // (a handful of cells each: insertion sort).
   auto column_of = [&](const Accumulator& a) {
-    return static_cast<std::size_t>(a.iy - min_iy) * static_cast<std::size_t>(width) +
-           static_cast<std::size_t>(a.ix - min_ix);
+    return static_cast<std::size_t>(gd::unpack_cell_index(a.key, 1) - min_iy) * static_cast<std::size_t>(width) +
+           static_cast<std::size_t>(gd::unpack_cell_index(a.key, 2) - min_ix);
   };
   std::fill_n(box_count_.begin(), box_size + 1, 0u);
   for (const Accumulator& a : accumulators_) ++box_count_[column_of(a) + 1];
@@ -167,21 +162,22 @@ void SparseGrid::build_impl(std::span<const Eigen::Vector3f> points, std::span<c
     for (std::size_t a = k + 1; a < end; ++a) {
       const std::uint32_t v = cell_order_[a];
       std::size_t b = a;
-      while (b > k && accumulators_[cell_order_[b - 1]].iz > accumulators_[v].iz) {
+      // One column: the keys differ in iz alone, and order as it does.
+      while (b > k && accumulators_[cell_order_[b - 1]].key > accumulators_[v].key) {
         cell_order_[b] = cell_order_[b - 1];
         --b;
       }
       cell_order_[b] = v;
     }
     GridColumn column;
-    column.ix = accumulators_[cell_order_[k]].ix;
-    column.iy = accumulators_[cell_order_[k]].iy;
+    column.ix = gd::unpack_cell_index(accumulators_[cell_order_[k]].key, 2);
+    column.iy = gd::unpack_cell_index(accumulators_[cell_order_[k]].key, 1);
     column.first_cell = static_cast<std::uint32_t>(cells_.size());
     column.cell_count = static_cast<std::uint32_t>(end - k);
     for (; k < end; ++k) {
       const Accumulator& a = accumulators_[cell_order_[k]];
       GridCell cell;
-      cell.iz = a.iz;
+      cell.iz = gd::unpack_cell_index(a.key, 0);
       cell.point_count = a.points;
       cell.mean_point_m = Eigen::Map<const Eigen::Vector3f>(a.point_sum) / static_cast<float>(a.points);
       Eigen::Vector3f normal_sum = Eigen::Map<const Eigen::Vector3f>(a.normal_sum);

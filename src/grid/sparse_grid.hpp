@@ -133,16 +133,18 @@ class SparseGrid {
                   const GridImage& image);
 
   // Sums as x, y, z and a lane that stays zero, so that a run's sums move
-  // between a cell and registers in one 16-byte copy each.
+  // between a cell and registers in one 16-byte copy each; the cell's packed
+  // key (grid/cell_keys.hpp) is its (ix, iy, iz). 48 bytes: a frame's cells
+  // are written in few cache lines.
   struct Accumulator {
     alignas(16) float point_sum[4];
     alignas(16) float normal_sum[4];
+    std::uint64_t key;
     std::uint32_t points, normals;
-    std::int32_t ix, iy, iz;
   };
-  std::uint32_t find_or_add_cell(std::uint64_t key, std::int32_t ix, std::int32_t iy, std::int32_t iz);
+  std::uint32_t find_or_add_cell(std::uint64_t key);
   std::uint32_t enter_run(std::uint64_t key, std::uint64_t left_key, std::uint32_t left_cell);
-  void resize_table(std::size_t slots);
+  void use_slots(std::size_t slots);
   // Home slot of a key: Fibonacci hashing spreads the clustered keys of neighbouring cells.
   [[nodiscard]] std::size_t slot_of(std::uint64_t key) const {
     return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - slot_bits_));
@@ -161,8 +163,10 @@ class SparseGrid {
   std::int32_t box_min_ix_ = 0, box_min_iy_ = 0, box_width_ = 0, box_height_ = 0;
   std::vector<std::int32_t> box_column_;       // box cell -> column index or -1
   std::vector<std::uint32_t> box_count_;       // counting-sort scratch
-  std::vector<std::uint64_t> slot_key_;        // packed (ix, iy, iz) + 1; 0 = empty slot
-  std::vector<std::uint32_t> slot_cell_;       // slot -> accumulator index
+  // The hash: slot -> accumulator index + 1, 0 = empty slot; the key is the
+  // accumulator's. Only the first 2^slot_bits_ slots are in use, sized to
+  // the frame's cells (build_impl), so a frame touches few cache lines of it.
+  std::vector<std::uint32_t> slot_cell_;
   int slot_bits_ = 0;
   std::vector<Accumulator> accumulators_;
   std::vector<std::uint32_t> cell_order_;      // accumulators sorted by (column, z)

@@ -20,6 +20,16 @@ constexpr std::size_t kKeyBlock = 256;
 
 // x, y, z and a zero lane (GCC vector extension: SSE on x86-64, NEON on arm).
 using Sum4 = float __attribute__((vector_size(16)));
+using Mask4 = std::int32_t __attribute__((vector_size(16)));
+
+// The xyz triple at p and a zero lane, from one 16-byte load: it reads p[3]
+// too, so never for the last triple of an array. Adding the +0.0 lane
+// leaves lane 3 of a sum +0.0 and x, y, z are the triple's own.
+Sum4 load_xyz0(const float* p) {
+  Sum4 v;
+  std::memcpy(&v, p, sizeof v);
+  return reinterpret_cast<Sum4>(reinterpret_cast<Mask4>(v) & Mask4{-1, -1, -1, 0});
+}
 
 template <typename Accumulator>
 void load_sums(const Accumulator& a, Sum4& point_sum, Sum4& normal_sum, std::uint32_t& points, std::uint32_t& normals) {
@@ -48,11 +58,18 @@ void set_bits(std::uint64_t* words, std::size_t begin, std::size_t end) {
 
 // The points of block [start, start + count) on odd rows of an image
 // width_px wide: a block spans a row or two, so a loop over its row pieces.
-void odd_row_bits(std::size_t start, std::size_t count, std::size_t width_px, std::uint64_t* words) {
+// row and row_end (the last row reached and the pixel after it) carry over
+// from block to block: no division per block.
+void odd_row_bits(std::size_t start, std::size_t count, std::size_t width_px, std::size_t& row,
+                  std::size_t& row_end, std::uint64_t* words) {
   std::fill_n(words, (count + 63) / 64, std::uint64_t{0});
   for (std::size_t i = 0; i < count;) {
-    const std::size_t pixel = start + i, row = pixel / width_px;
-    const std::size_t n = std::min(count - i, (row + 1) * width_px - pixel);
+    const std::size_t pixel = start + i;
+    while (pixel >= row_end) {
+      ++row;
+      row_end += width_px;
+    }
+    const std::size_t n = std::min(count - i, row_end - pixel);
     if (row % 2 == 1) set_bits(words, i, i + n);
     i += n;
   }
@@ -72,12 +89,7 @@ std::uint32_t SparseGrid::enter_run(std::uint64_t key, std::uint64_t left_key, s
   }
   prev_key_ = left_key;
   prev_cell_ = left_cell;
-  const std::int32_t ix = gd::unpack_cell_index(key, 2), iy = gd::unpack_cell_index(key, 1);
-  min_ix_ = std::min(min_ix_, ix);
-  max_ix_ = std::max(max_ix_, ix);
-  min_iy_ = std::min(min_iy_, iy);
-  max_iy_ = std::max(max_iy_, iy);
-  return find_or_add_cell(key, ix, iy, gd::unpack_cell_index(key, 0));
+  return find_or_add_cell(key);
 }
 
 // Pass 1 of a build: every point with a cell added to it, in pixel order. A
@@ -115,32 +127,67 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
   std::uint32_t run_cell = 0;
   Sum4 point_sum{}, normal_sum{};
   std::uint32_t n_points = 0, n_normals = 0;
+  const auto start_run = [&](std::uint64_t key) {
+    if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
+    run_cell = enter_run(key, run_key, run_cell);
+    run_key = key;
+    load_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
+  };
+  // The frame's last point is added after the loop, from three loads
+  // (load_xyz0 would read past the arrays).
+  std::size_t row = 0, row_end = image.width_px;  // odd_row_bits
+  bool last_has_cell = false;
+  std::size_t last_in_block = 0;
   for (std::size_t start = 0; start < points.size(); start += kKeyBlock) {
     const std::size_t count = std::min(kKeyBlock, points.size() - start);
-    if (skip) odd_row_bits(start, count, image.width_px, odd_rows.data());
+    if (skip) odd_row_bits(start, count, image.width_px, row, row_end, odd_rows.data());
     kernel(kt, point_f + 3 * start, normal_f + 3 * start, count, skip ? odd_rows.data() : nullptr, out);
+    if (start + count == points.size()) {
+      last_in_block = count - 1;
+      const std::uint64_t bit = std::uint64_t{1} << (last_in_block % 64);
+      last_has_cell = (has_cell[last_in_block / 64] & bit) != 0;
+      has_cell[last_in_block / 64] &= ~bit;
+    }
     for (std::size_t w = 0; w < (count + 63) / 64; ++w) {
       const std::uint64_t normal_bits = normal_ok[w];
       const float* p_w = point_f + 3 * (start + 64 * w);
       const float* n_w = normal_f + 3 * (start + 64 * w);
-      for (std::uint64_t bits = has_cell[w]; bits != 0; bits &= bits - 1) {
+      const std::uint64_t* key_w = keys.data() + 64 * w;
+      // A stretch of consecutive points with a cell at a time, as far as its
+      // key stays the run's: one loop exit per run, not a test per point.
+      for (std::uint64_t bits = has_cell[w]; bits != 0;) {
         const auto b = static_cast<unsigned>(std::countr_zero(bits));
-        const std::uint64_t key = keys[64 * w + b];
-        if (key != run_key) [[unlikely]] {
-          if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
-          run_cell = enter_run(key, run_key, run_cell);
-          run_key = key;
-          load_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);
-        }
-        const float* p = p_w + 3 * b;
-        point_sum += Sum4{p[0], p[1], p[2], 0.0f};
-        ++n_points;
+        if (key_w[b] != run_key) [[unlikely]] start_run(key_w[b]);
+        unsigned i = b + 1;
         if ((normal_bits >> b) & 1u) {
-          const float* n = n_w + 3 * b;
-          normal_sum += Sum4{n[0], n[1], n[2], 0.0f};
-          ++n_normals;
+          // Consecutive points with a cell and a normal.
+          const std::uint64_t after = ~((bits & normal_bits) >> b);
+          const unsigned end = after == 0 ? 64 : b + static_cast<unsigned>(std::countr_zero(after));
+          point_sum += load_xyz0(p_w + 3 * b);
+          normal_sum += load_xyz0(n_w + 3 * b);
+          for (; i < end && key_w[i] == run_key; ++i) {
+            point_sum += load_xyz0(p_w + 3 * i);
+            normal_sum += load_xyz0(n_w + 3 * i);
+          }
+          n_normals += i - b;
+        } else {
+          point_sum += load_xyz0(p_w + 3 * b);
         }
+        n_points += i - b;
+        bits = i == 64 ? 0 : bits & (~std::uint64_t{0} << i);
       }
+    }
+  }
+  if (last_has_cell) {
+    const std::uint64_t key = keys[last_in_block];
+    if (key != run_key) start_run(key);
+    const float* p = point_f + 3 * (points.size() - 1);
+    const float* n = normal_f + 3 * (points.size() - 1);
+    point_sum += Sum4{p[0], p[1], p[2], 0.0f};
+    ++n_points;
+    if ((normal_ok[last_in_block / 64] >> (last_in_block % 64)) & 1u) {
+      normal_sum += Sum4{n[0], n[1], n[2], 0.0f};
+      ++n_normals;
     }
   }
   if (run_key != gd::kNoCell) store_sums(accumulators_[run_cell], point_sum, normal_sum, n_points, n_normals);

@@ -1,6 +1,11 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <cstring>
 #include <limits>
+#include <map>
+#include <random>
+#include <tuple>
 
 #include "grid/sparse_grid.hpp"
 #include "support/surfaces.hpp"
@@ -126,4 +131,68 @@ TEST_CASE("an empty or all-invalid frame gives an empty grid", "[grid]") {
   grid.build_map_frame(none, none);
   CHECK(grid.columns().empty());
   CHECK(grid.find_column(0, 0) == -1);
+}
+
+// The reference the grid's build must equal bit for bit: every point with a
+// cell added to its cell in pixel order, one float add per coordinate.
+TEST_CASE("every cell's sums are the per-point sums in pixel order, whatever the frame's size", "[grid]") {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.015f);
+  std::uniform_int_distribution<int> odds(0, 15);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  SparseGrid grid(GridConfig{0.04});
+  // A small frame, a large one (more cells than the table the last frame
+  // sized, which grows as it goes), a small one again.
+  for (const std::size_t rows : {std::size_t{20}, std::size_t{160}, std::size_t{9}}) {
+    const std::size_t width = 250, count = width * rows;
+    std::vector<Eigen::Vector3f> points(count), normals(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      const float u = static_cast<float>(i % width), v = static_cast<float>(i / width);
+      // Runs of one cell broken by holes (alone and in stretches), noise
+      // flipping points between cells, normals missing inside runs.
+      const bool hole = odds(rng) == 0 || (i % 97) < 5;
+      points[i] = hole ? Eigen::Vector3f(nan, 0.0f, 0.0f)
+                       : Eigen::Vector3f(0.01f * u + noise(rng), 0.012f * v, 0.3f * std::sin(0.05f * u) + noise(rng));
+      normals[i] = odds(rng) < 2 ? Eigen::Vector3f(0.0f, nan, 0.0f) : Eigen::Vector3f(noise(rng), noise(rng), 1.0f);
+    }
+    points.back() = Eigen::Vector3f(0.5f, 0.5f, 0.5f);  // the last point has a cell
+    struct Sums {
+      float p[3] = {0, 0, 0}, n[3] = {0, 0, 0};
+      std::uint32_t points = 0, normals = 0;
+    };
+    std::map<std::tuple<std::int32_t, std::int32_t, std::int32_t>, Sums> reference;
+    const auto inv_cell = static_cast<float>(1.0 / 0.04);
+    for (std::size_t i = 0; i < count; ++i) {
+      if (!points[i].allFinite()) continue;
+      const auto index = [&](int a) { return static_cast<std::int32_t>(std::floor(points[i][a] * inv_cell)); };
+      Sums& s = reference[{index(0), index(1), index(2)}];
+      for (int a = 0; a < 3; ++a) s.p[a] += points[i][a];
+      ++s.points;
+      if (!normals[i].allFinite()) continue;
+      for (int a = 0; a < 3; ++a) s.n[a] += normals[i][a];
+      ++s.normals;
+    }
+    grid.build_map_frame(points, normals);
+    REQUIRE(grid.cells().size() == reference.size());
+    if (rows == 160) CHECK(grid.cells().size() > 4096);
+    std::size_t checked = 0;
+    for (const auto& column : grid.columns()) {
+      for (const auto& cell : grid.cells_of(column)) {
+        const auto it = reference.find({column.ix, column.iy, cell.iz});
+        REQUIRE(it != reference.end());
+        const Sums& s = it->second;
+        REQUIRE(cell.point_count == s.points);
+        const Eigen::Vector3f mean = Eigen::Vector3f(s.p[0], s.p[1], s.p[2]) / static_cast<float>(s.points);
+        CHECK(std::memcmp(cell.mean_point_m.data(), mean.data(), sizeof mean) == 0);
+        const Eigen::Vector3f normal_sum(s.n[0], s.n[1], s.n[2]);
+        if (s.normals > 0 && normal_sum.norm() > 1e-3f * static_cast<float>(s.normals)) {
+          CHECK(cell.normal_count == s.normals);
+          const Eigen::Vector3f normal = normal_sum / normal_sum.norm();
+          CHECK(std::memcmp(cell.mean_normal.data(), normal.data(), sizeof normal) == 0);
+        }
+        ++checked;
+      }
+    }
+    CHECK(checked == reference.size());
+  }
 }
