@@ -158,12 +158,14 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
       for (std::uint64_t bits = has_cell[w]; bits != 0;) {
         const auto b = static_cast<unsigned>(std::countr_zero(bits));
         if (key_w[b] != run_key) [[unlikely]] start_run(key_w[b]);
+        // The stretch of consecutive points from b with a cell and, like
+        // point b, a normal or none.
+        const bool with_normals = ((normal_bits >> b) & 1u) != 0;
+        const std::uint64_t after = ~((bits & (with_normals ? normal_bits : ~normal_bits)) >> b);
+        const unsigned end = after == 0 ? 64 : b + static_cast<unsigned>(std::countr_zero(after));
         unsigned i = b + 1;
-        if ((normal_bits >> b) & 1u) {
-          // Consecutive points with a cell and a normal.
-          const std::uint64_t after = ~((bits & normal_bits) >> b);
-          const unsigned end = after == 0 ? 64 : b + static_cast<unsigned>(std::countr_zero(after));
-          point_sum += load_xyz0(p_w + 3 * b);
+        point_sum += load_xyz0(p_w + 3 * b);
+        if (with_normals) {
           normal_sum += load_xyz0(n_w + 3 * b);
           for (; i < end && key_w[i] == run_key; ++i) {
             point_sum += load_xyz0(p_w + 3 * i);
@@ -171,7 +173,7 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
           }
           n_normals += i - b;
         } else {
-          point_sum += load_xyz0(p_w + 3 * b);
+          for (; i < end && key_w[i] == run_key; ++i) point_sum += load_xyz0(p_w + 3 * i);
         }
         n_points += i - b;
         bits = i == 64 ? 0 : bits & (~std::uint64_t{0} << i);
