@@ -57,13 +57,6 @@ void SparseGrid::reserve(std::size_t max_points, std::size_t max_columns) {
   if (box_count_.size() < max_columns + 1) box_count_.resize(max_columns + 1);
 }
 
-std::int64_t SparseGrid::find_column(std::int32_t ix, std::int32_t iy) const {
-  const std::int64_t bx = static_cast<std::int64_t>(ix) - box_min_ix_;
-  const std::int64_t by = static_cast<std::int64_t>(iy) - box_min_iy_;
-  if (bx < 0 || by < 0 || bx >= box_width_ || by >= box_height_) return -1;
-  return box_column_[static_cast<std::size_t>(by * box_width_ + bx)];
-}
-
 std::uint32_t SparseGrid::find_or_add_cell(std::uint64_t key) {
   const std::size_t mask = (std::size_t{1} << slot_bits_) - 1;
   std::size_t s = slot_of(key);

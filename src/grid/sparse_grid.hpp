@@ -115,7 +115,13 @@ class SparseGrid {
     return std::span<const GridCell>(cells_).subspan(column.first_cell, column.cell_count);
   }
   // Index into columns() of column (ix, iy), or -1 when it holds no cell.
-  [[nodiscard]] std::int64_t find_column(std::int32_t ix, std::int32_t iy) const;
+  // Inline: the labeller's neighbourhood scans call it for every column.
+  [[nodiscard]] std::int64_t find_column(std::int32_t ix, std::int32_t iy) const {
+    const std::int64_t bx = static_cast<std::int64_t>(ix) - box_min_ix_;
+    const std::int64_t by = static_cast<std::int64_t>(iy) - box_min_iy_;
+    if (bx < 0 || by < 0 || bx >= box_width_ || by >= box_height_) return -1;
+    return box_column_[static_cast<std::size_t>(by * box_width_ + bx)];
+  }
 
   [[nodiscard]] double cell_m() const { return cell_m_; }
   // The path actually used (kSimd degrades to kScalar without AVX2).
