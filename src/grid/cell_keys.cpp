@@ -14,9 +14,9 @@ std::int32_t floor_to_int(float v) {
   return t - static_cast<std::int32_t>(v < static_cast<float>(t));
 }
 
-// The footprint test of cell_keys.hpp, in its order of operations.
+// The footprint test of cell_keys.hpp, in its order of operations, for a
+// point whose normal n is finite (the caller's normal_ok bit).
 bool spans_rows(const KeyTransform& t, const float* p, const float* n) {
-  if (!(std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]))) return false;
   const float along = n[0] * p[0] + (n[1] * p[1] + n[2] * p[2]);
   const float range2 = p[0] * p[0] + (p[1] * p[1] + p[2] * p[2]);
   return std::fabs(along) * t.skip_scale >= range2 * t.skip_min_rows;
@@ -37,16 +37,15 @@ void cell_keys_scalar(const KeyTransform& t, const float* points, const float* n
     }
     const float sx = q[0] * t.inv_cell, sy = q[1] * t.inv_cell, sz = q[2] * t.inv_cell;
     const float* n = normals + 3 * i;
-    const bool dropped = skip && ((skippable[i / 64] >> (i % 64)) & 1u) != 0 && spans_rows(t, p, n);
+    const bool normal_ok = std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2]);
+    const bool dropped = skip && normal_ok && ((skippable[i / 64] >> (i % 64)) & 1u) != 0 && spans_rows(t, p, n);
     if (std::fabs(sx) < kMaxIndexF && std::fabs(sy) < kMaxIndexF && std::fabs(sz) < kMaxIndexF && !dropped) {
       out.keys[i] = pack_cell_key(floor_to_int(sx), floor_to_int(sy), floor_to_int(sz));
       out.has_cell[i / 64] |= std::uint64_t{1} << (i % 64);
     } else {
       out.keys[i] = kNoCell;
     }
-    if (std::isfinite(n[0]) && std::isfinite(n[1]) && std::isfinite(n[2])) {
-      out.normal_ok[i / 64] |= std::uint64_t{1} << (i % 64);
-    }
+    if (normal_ok) out.normal_ok[i / 64] |= std::uint64_t{1} << (i % 64);
   }
 }
 
