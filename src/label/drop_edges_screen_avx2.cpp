@@ -27,13 +27,6 @@ TRAVD_INLINE __m256 load_z8(const float* p) {
   return _mm256_shuffle_ps(z01, z23, _MM_SHUFFLE(2, 0, 2, 0));
 }
 
-// z of pixels k + 1 .. k + 8 from those of k .. k + 7 (a) and k + 8 .. k + 15
-// (b): two shuffles instead of a third load_z8.
-TRAVD_INLINE __m256 next_z8(__m256 a, __m256 b) {
-  const __m256 middle = _mm256_permute2f128_ps(a, b, 0x21);  // k + 4 .. k + 11
-  return _mm256_castsi256_ps(_mm256_alignr_epi8(_mm256_castps_si256(middle), _mm256_castps_si256(a), 4));
-}
-
 TRAVD_INLINE unsigned candidates8(__m256 z, __m256 zo, __m256 s) {
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
   const __m256 lo = _mm256_min_ps(z, zo);
@@ -53,18 +46,6 @@ void flag_pairs_avx2(const float* z, std::size_t n, std::size_t n_right, std::si
   // Groups whose pixels k + 1 .. k + 8 all exist (k + 8 <= n_right), resp.
   // whose pixels below k .. k + 7 do.
   std::size_t k = 0;
-  // While the next group lies in the chunk, its z (loaded anyway) gives the
-  // right neighbours.
-  if (16 <= n) {
-    __m256 zk = load_z8(p);
-    for (; k + 16 <= n; k += 8) {
-      const __m256 zn = load_z8(p + 3 * (k + 8));
-      const std::uint64_t bits = candidates8(zk, next_z8(zk, zn), s);
-      if (below != 0) out.below[k / 64] |= std::uint64_t{candidates8(zk, load_z8(p + 3 * (k + below)), s)} << (k % 64);
-      out.right[k / 64] |= bits << (k % 64);
-      zk = zn;
-    }
-  }
   for (; k + 8 <= n_right; k += 8) {
     const __m256 zk = load_z8(p + 3 * k);
     std::uint64_t bits = candidates8(zk, load_z8(p + 3 * k + 3), s);
