@@ -39,12 +39,12 @@ TRAVD_INLINE __m256 has_depth8(const KernelView& k, __m256 z) {
                        _mm256_cmp_ps(z, _mm256_set1_ps(k.max_depth_f), _CMP_LE_OQ));
 }
 
-// 1.5 * 2^52 and its bits: adding it to a double of magnitude below 2^51
-// rounds that to an integer (half to even) held in the low mantissa bits, so
-// the bits minus kRoundingShiftBits are the integer as int64; the reverse
+// The bits of kRoundingShift (normals_kernel.hpp): adding it to a double of
+// magnitude below 2^51 rounds that to an integer held in the low mantissa
+// bits, so the sum's bits minus these are the integer as int64; the reverse
 // turns an int64 below 2^51 into its double exactly.
-inline constexpr double kRoundingShift = 6755399441055744.0;
 inline constexpr long long kRoundingShiftBits = 0x4338000000000000LL;
+static_assert(__builtin_bit_cast(long long, kRoundingShift) == kRoundingShiftBits);
 
 // An exact int64 -> double for |v| < 2^51 (one instruction with AVX-512DQ).
 TRAVD_INLINE __m256d int64_to_double(__m256i v) {

@@ -1,8 +1,10 @@
 // Internal to the normals stage's AVX2 kernel (normals_avx2.cpp, also built
 // as normals_avx512vl.cpp): the evaluation of one output row's windows once
-// the integral rows it needs are in the ring. Per row: every window (output_row), only the even columns'
-// (output_lattice_row: 8 windows of 16 pixels side by side, the odd columns taking the normal left of them), or none
-// (copy_row: the normals of the row above), as KernelView's evaluate_every_nth_row / _column ask.
+// the integral rows it needs are in the ring. Per row: every window
+// (output_row), only the even columns' (output_lattice_row: 8 windows of 16
+// pixels side by side, the odd columns taking the normal left of them), or
+// none (copy_row: the normals of the row above), as KernelView's
+// evaluate_every_nth_row / _column ask.
 //
 // Contract: as normals_avx2_simd.hpp (include only from that kernel's
 // translation unit; internal linkage, nothing from Eigen or std); the same

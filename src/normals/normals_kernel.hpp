@@ -46,6 +46,12 @@ inline constexpr int kSimdEntryWords = 8;
 inline constexpr int kSimdEdgeShift = 12;
 inline constexpr int kSimdEdgeWeight = 1 << kSimdEdgeShift;
 
+// Quantisation rounds half to even by adding and subtracting 1.5 * 2^52
+// (exact for |v| < 2^51 in the default rounding mode): both kernels use it,
+// and the AVX2 kernel also reads the rounded integer from the sum's low
+// mantissa bits (its bits minus those of kRoundingShift).
+inline constexpr double kRoundingShift = 6755399441055744.0;  // 1.5 * 2^52
+
 // A window whose scatter is (nearly) one-dimensional has no defined normal.
 // With C's eigenvalues l1 <= l2 <= l3, the test is
 //   m2 >= kMinSpreadRatio * tr^2,  m2 = l1 l2 + l1 l3 + l2 l3,  tr = l1+l2+l3,

@@ -20,12 +20,9 @@ namespace nd = normals_detail;
 
 constexpr double kInvQuantum = 1.0 / kPointQuantumM;
 
-// Round half to even, exact for |v| < 2^51 in the default rounding mode; the
-// same result as _mm256_round_pd(_MM_FROUND_TO_NEAREST_INT) in the AVX2 kernel.
-double round_half_even(double v) {
-  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
-  return (v + kShift) - kShift;
-}
+// Round half to even (normals_kernel.hpp, kRoundingShift); the AVX2 kernel's
+// quantised() forms the same integers.
+double round_half_even(double v) { return (v + kRoundingShift) - kRoundingShift; }
 
 class ScalarKernel {
  public:
