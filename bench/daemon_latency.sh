@@ -15,7 +15,7 @@
 # path: the same drive as a fakenect dump played through Debian's fakenect
 # libfreenect, raw disparities converted by the daemon's table; 640x480 and a
 # pose source other than replay, since a Kinect brings no ground truth).
-# Prints a Markdown table (README "Daemon latency") and the resident memory.
+# Prints a Markdown table (docs/performance.md, "Daemon latency") and the resident memory.
 set -euo pipefail
 build=${1:?usage: bench/daemon_latency.sh BUILD_DIR [DURATION_S] [WIDTH HEIGHT]}
 duration=${2:-20}

@@ -81,7 +81,7 @@ struct NormalsConfig {
   // Measured 2026-12-18, this machine, real fr1_xyz frames: the lattice cut
   // the stage from 3.32 to 1.85 ms (every 2nd row alone: 2.26 ms), 28.6 M to
   // 18.2 M instructions a frame; the simulated 640x480 maps and the fr1_xyz
-  // trajectory came out identical (README, Benchmarks).
+  // trajectory came out identical (docs/performance.md, the lattice).
   int evaluate_every_nth_column = 2;
 };
 
