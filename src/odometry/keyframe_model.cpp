@@ -22,7 +22,7 @@ KeyframeModel::KeyframeModel(const Intrinsics& intrinsics, int model_stride_px)
   cy_ = static_cast<float>(intrinsics.cy_px / s);
   const auto n = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
   const Eigen::Vector3f nan = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-  pixels_.assign(n, Pixel{nan, nan});
+  pixels_.assign(n, Pixel{nan, 0.0f, nan, 0.0f});
 }
 
 void KeyframeModel::assign(const NormalImage& frame, const LocalNormals& normals) {

@@ -13,10 +13,12 @@
 // normal are finite (NaN marks "none", as in NormalImage).
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "core/types.hpp"
 #include "odometry/local_normals.hpp"
+#include "odometry/point_to_plane_kernel.hpp"
 
 namespace travd {
 
@@ -43,8 +45,8 @@ class KeyframeModel {
   }
   [[nodiscard]] const Eigen::Vector3f& point(int index) const { return pixels_[static_cast<std::size_t>(index)].point; }
   [[nodiscard]] const Eigen::Vector3f& normal(int index) const { return pixels_[static_cast<std::size_t>(index)].normal; }
-  // The model as the SIMD kernel reads it: 6 floats per pixel (point, normal),
-  // row-major over width() x height(), and the projection onto that grid
+  // The model as the SIMD kernel reads it: one record per pixel (point, pad,
+  // normal, pad: point_to_plane_kernel.hpp), row-major over width() x height(), and the projection onto that grid
   // (index = int(v) * width + int(u) with u = fx x / z + cx + 0.5, ...).
   struct Projection {
     float fx, fy, cx, cy;
@@ -63,12 +65,17 @@ class KeyframeModel {
   int width_, height_;  // model grid
   float fx_, fy_, cx_, cy_;  // intrinsics divided by the stride
   // Point and normal side by side: a lookup is a random access, and one
-  // 24-byte record mostly costs one cache line where two arrays cost two.
-  struct Pixel {
+  // 32-byte aligned record costs one cache line where two arrays cost two
+  // (and a 24-byte record sometimes two); the SIMD kernel loads it in two halves.
+  struct alignas(odometry_detail::kRecordFloats * sizeof(float)) Pixel {
     Eigen::Vector3f point;
+    float pad_after_point = 0.0f;
     Eigen::Vector3f normal;
+    float pad_after_normal = 0.0f;
   };
-  static_assert(sizeof(Pixel) == 6 * sizeof(float), "records() assumes 6 packed floats per pixel");
+  static_assert(sizeof(Pixel) == odometry_detail::kRecordFloats * sizeof(float) &&
+                    offsetof(Pixel, normal) == odometry_detail::kRecordNormalOffset * sizeof(float),
+                "records() must be laid out as point_to_plane_kernel.hpp says");
   std::vector<Pixel> pixels_;
   bool valid_ = false;
 };

@@ -1,8 +1,8 @@
 // AVX2 + FMA kernel of accumulate_point_to_plane (see point_to_plane.hpp):
-// the scalar reference's tests and sums, eight samples per step. The model
-// pixels are fetched with masked gathers (lanes that failed a test load
-// nothing); every quantity of a failed lane is masked to zero before it is
-// summed, so a NaN there cannot leak into the sums.
+// the scalar reference's tests and sums, eight samples per step. The eight
+// model records are loaded whole (a lane that failed a test reads record 0)
+// and transposed into coordinates; every quantity of a failed lane is masked
+// to zero before it is summed, so whatever it read cannot leak into the sums.
 //
 // Built alone with -mavx2 -mfma (src/odometry/CMakeLists.txt); called only
 // when cpu_has_avx2_fma() (core/cpu_features.hpp) says the CPU has both.
@@ -22,14 +22,40 @@ double horizontal_sum(__m256 v) {
   return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_unpackhi_pd(s2, s2)));
 }
 
-__m256 gather(const float* records, __m256i base, int offset, __m256 mask) {
-  return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), records, _mm256_add_epi32(base, _mm256_set1_epi32(offset)),
-                                  mask, 4);
+// The model records of eight samples as coordinates, lane l from record
+// at[l]. Why not gathers: six of them (48 element loads, each through the
+// gather unit) cost more than 16 half-record loads and 14 in-lane shuffles;
+// lanes l and l + 4 share a 128-bit half, so a 4 x 4 transpose per half does it.
+struct ModelPoints {
+  __m256 x, y, z, nx, ny, nz;
+};
+
+// Three consecutive floats at `offset` of the eight records, transposed.
+struct Coordinates {
+  __m256 x, y, z;
+};
+
+Coordinates load_transposed(const float* records, const int* at, int offset) {
+  __m256 r[4];
+  for (int lane = 0; lane < 4; ++lane) {
+    const float* lo = records + static_cast<std::ptrdiff_t>(at[lane]) * kRecordFloats + offset;
+    const float* hi = records + static_cast<std::ptrdiff_t>(at[lane + 4]) * kRecordFloats + offset;
+    r[lane] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(lo)), _mm_load_ps(hi), 1);
+  }
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  return {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE), _mm256_shuffle_ps(t1, t3, 0x44)};
+}
+
+ModelPoints load_records(const float* records, const int* at) {
+  const Coordinates p = load_transposed(records, at, 0);
+  const Coordinates n = load_transposed(records, at, kRecordNormalOffset);
+  return {p.x, p.y, p.z, n.x, n.y, n.z};
 }
 
 // Samples ahead whose model records are prefetched. Without it the kernel
 // waits on its first gather of each record (perf, 2026-12-24: ~45 % of its
-// time on the mz gather): the model (~1.8 MB at 640x480, stride 2) is mostly
+// time on the mz gather): the model (~2.5 MB at 640x480, stride 2) is mostly
 // not in L2 when a pass reaches it. 32..128 measured alike (travd odometry on
 // a simulated sequence: 1.1 ms a frame against 1.7 without).
 constexpr std::size_t kPrefetchAhead = 64;
@@ -89,7 +115,7 @@ void prefetch_model(const Projection& c, const KernelInput& in, std::size_t s) {
   alignas(32) int at[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(at), index);
   for (const int i : at) {
-    _mm_prefetch(reinterpret_cast<const char*>(in.records + 6 * static_cast<std::ptrdiff_t>(i)), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(in.records + kRecordFloats * static_cast<std::ptrdiff_t>(i)), _MM_HINT_T0);
   }
 }
 
@@ -131,16 +157,15 @@ void accumulate_avx2(const KernelInput& in, KernelSums& out) {
       if (_mm256_movemask_ps(ok) == 0) continue;
       const __m256i index = _mm256_add_epi32(_mm256_mullo_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(in.width)),
                                              _mm256_cvttps_epi32(u));
-      const __m256i base = _mm256_and_si256(_mm256_mullo_epi32(index, _mm256_set1_epi32(6)), _mm256_castps_si256(ok));
-      const __m256 mz = gather(records, base, 2, ok);
+      alignas(32) int at[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_and_si256(index, _mm256_castps_si256(ok)));
+      const auto [mx, my, mz, nx, ny, nz] = load_records(records, at);
       ok = _mm256_and_ps(ok, _mm256_cmp_ps(mz, zero, _CMP_GT_OQ));
-      const __m256 dx = _mm256_sub_ps(qx, gather(records, base, 0, ok));
-      const __m256 dy = _mm256_sub_ps(qy, gather(records, base, 1, ok));
+      const __m256 dx = _mm256_sub_ps(qx, mx);
+      const __m256 dy = _mm256_sub_ps(qy, my);
       const __m256 dz = _mm256_sub_ps(qz, mz);
       const __m256 d2 = _mm256_fmadd_ps(dx, dx, _mm256_fmadd_ps(dy, dy, _mm256_mul_ps(dz, dz)));
       ok = _mm256_and_ps(ok, _mm256_cmp_ps(d2, max_d2, _CMP_LE_OQ));
-      const __m256 nx = gather(records, base, 3, ok), ny = gather(records, base, 4, ok),
-                   nz = gather(records, base, 5, ok);
       const __m256 cnx = _mm256_loadu_ps(in.nx + s), cny = _mm256_loadu_ps(in.ny + s),
                    cnz = _mm256_loadu_ps(in.nz + s);
       const __m256 rnx = _mm256_fmadd_ps(r[0][0], cnx, _mm256_fmadd_ps(r[0][1], cny, _mm256_mul_ps(r[0][2], cnz)));

@@ -14,6 +14,13 @@
 
 namespace travd::odometry_detail {
 
+// A keyframe-model record: point x y z, a pad, normal x y z, a pad; 32 bytes,
+// 32-byte aligned, so a record is one aligned load from one cache line and
+// the kernel reads 8 of them with 128-bit loads and a transpose instead of 6
+// gathers (KeyframeModel lays its pixels out so and static_asserts it).
+inline constexpr int kRecordFloats = 8;
+inline constexpr int kRecordNormalOffset = 4;
+
 struct KernelInput {
   // The current frame's samples (point, normal), padded to a multiple of 8.
   const float* px;
@@ -25,7 +32,7 @@ struct KernelInput {
   std::size_t count;
   float rotation[3][3];  // keyframe_from_current, row-major
   float translation[3];
-  // The keyframe model: 6 floats per pixel (point, normal), its pinhole grid.
+  // The keyframe model: a record per pixel (above), its pinhole grid.
   const float* records;
   float fx, fy, cx, cy;
   int width, height;
