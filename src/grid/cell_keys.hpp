@@ -1,6 +1,7 @@
 // Internal to the grid stage: the cell key of every point, the per-point step
 // that dominated SparseGrid::build, as a scalar reference (cell_keys.cpp) and
-// an AVX2 kernel (cell_keys_avx2.cpp) that computes eight points at a time.
+// an AVX2 kernel (cell_keys_avx2.cpp) that computes eight points at a time,
+// also built for AVX-512VL (cell_keys_avx512vl.cpp).
 //
 // Purpose: for `count` points and normals (packed xyz floats), write
 //   keys[i]  the packed cell key of point i moved into the map frame, or
@@ -36,7 +37,7 @@
 // coordinate of n is not finite (ordered >=: NaN fails). A cell the surface
 // crosses in >= 4 rows still gets >= 2 rows' points from the even rows.
 //
-// Contract: both kernels give identical keys and flags for every input, NaN
+// Contract: all kernels give identical keys and flags for every input, NaN
 // and infinities included (tests/grid/test_cell_keys.cpp). Plain data only:
 // the AVX2 translation unit is built with -mavx2 -mfma, and any inline
 // function or template it shared with the rest of the build could be kept by
@@ -89,5 +90,10 @@ void cell_keys_scalar(const KeyTransform& t, const float* points, const float* n
 // Defined in cell_keys_avx2.cpp; call only when the CPU has AVX2 and FMA.
 void cell_keys_avx2(const KeyTransform& t, const float* points, const float* normals, std::size_t count,
                     const std::uint64_t* skippable, const KeyBlock& out);
+
+// The same source built for AVX-512 F/VL/DQ/BW (cell_keys_avx512vl.cpp): 32
+// vector registers. Call only when cpu_has_avx512vl().
+void cell_keys_avx512vl(const KeyTransform& t, const float* points, const float* normals, std::size_t count,
+                        const std::uint64_t* skippable, const KeyBlock& out);
 
 }  // namespace travd::grid_detail

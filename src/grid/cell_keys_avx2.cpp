@@ -4,6 +4,7 @@
 //
 // Built alone with -mavx2 -mfma (src/grid/CMakeLists.txt); called only when
 // cpu_has_avx2_fma() (core/cpu_features.hpp) says the CPU has both.
+// cell_keys_avx512vl.cpp builds this file again under another name.
 #include <immintrin.h>
 
 #include <cstddef>
@@ -101,7 +102,11 @@ TRAVD_INLINE unsigned keys8(bool transform, const Constants& c, const float* poi
 
 }  // namespace
 
-void cell_keys_avx2(const KeyTransform& kt, const float* points, const float* normals, std::size_t count,
+#ifndef TRAVD_CELL_KEYS_ENTRY
+#define TRAVD_CELL_KEYS_ENTRY cell_keys_avx2
+#endif
+
+void TRAVD_CELL_KEYS_ENTRY(const KeyTransform& kt, const float* points, const float* normals, std::size_t count,
                     const std::uint64_t* skippable, const KeyBlock& out) {
   Constants c;
   for (int a = 0; a < 3; ++a) {

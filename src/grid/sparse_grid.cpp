@@ -25,7 +25,8 @@ SparseGrid::SparseGrid(const GridConfig& config, GridPath path)
     : cell_m_(config.cell_m),
       inv_cell_(static_cast<float>(1.0 / config.cell_m)),
       skip_min_rows_(config.skip_odd_rows_min_rows_per_cell),
-      simd_(path == GridPath::kSimd && cpu_has_avx2_fma()) {
+      path_(path != GridPath::kScalar && cpu_has_avx2_fma() ? path : GridPath::kScalar),
+      avx512vl_(path_ == GridPath::kSimd && cpu_has_avx512vl()) {
   if (!(config.cell_m > 0.0) || !std::isfinite(config.cell_m)) {
     throw std::invalid_argument("grid cell_m must be a positive number");
   }

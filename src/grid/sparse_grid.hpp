@@ -7,16 +7,16 @@
 //
 // Implementation (chosen by benchmark against the paper's unordered_map of
 // std::map, see bench/bench_grid.cpp): the points' cell keys are computed a
-// block at a time (grid/cell_keys.hpp: AVX2 when the CPU has it, else the
-// scalar reference; identical keys), then the points accumulate, in pixel
-// order, straight into cells found through an open-addressing hash of
-// (ix, iy, iz); consecutive pixels mostly fall in the same cell, so most
-// points skip the hash and add to sums held in registers. The
-// few thousand cells are then ordered by (column, z) with a counting sort over
-// the frame's dense x-y bounding box, which doubles as an O(1) perfect hash
-// from (ix, iy) to the column. Same semantics as the paper's structure:
-// instantiate only non-empty cells, access
-// any cell and its neighbours, iterate a column's cells in z order.
+// block at a time (grid/cell_keys.hpp: AVX2, or its AVX-512VL build, when
+// the CPU has it, else the scalar reference; identical keys), then the
+// points accumulate, in pixel order, straight into cells found through an
+// open-addressing hash of (ix, iy, iz); consecutive pixels mostly fall in
+// the same cell, so most points skip the hash and add to sums held in
+// registers. The few thousand cells are then ordered by (column, z) with a
+// counting sort over the frame's dense x-y bounding box, which doubles as an
+// O(1) perfect hash from (ix, iy) to the column. Same semantics as the
+// paper's structure: instantiate only non-empty cells, access any cell and
+// its neighbours, iterate a column's cells in z order.
 //
 // Contract: no I/O, no clock, no threads. reserve() sizes every buffer; build()
 // does not allocate while the frame fits what was reserved (it grows, once, if
@@ -69,7 +69,11 @@ struct GridImage {
 enum class GridPath : std::uint8_t {
   kScalar,  // reference: cell keys one point at a time
   kSimd,    // cell keys eight points at a time with AVX2 when the CPU has it,
-            // else kScalar; the grid is the same bit for bit
+            // else kScalar; the grid is the same bit for bit. On a CPU with
+            // AVX-512 F/VL/DQ/BW the same kernel source runs as built for it
+            // (32 vector registers, no spills; same bits)
+  kAvx2,    // the AVX2 build of that kernel even where AVX-512 is present (for
+            // tests and before / after benchmarks); else as kSimd
 };
 
 struct GridCell {
@@ -124,8 +128,8 @@ class SparseGrid {
   }
 
   [[nodiscard]] double cell_m() const { return cell_m_; }
-  // The path actually used (kSimd degrades to kScalar without AVX2).
-  [[nodiscard]] GridPath path() const { return simd_ ? GridPath::kSimd : GridPath::kScalar; }
+  // The path actually used (kSimd and kAvx2 degrade to kScalar without AVX2).
+  [[nodiscard]] GridPath path() const { return path_; }
   [[nodiscard]] std::optional<std::int32_t> cell_index(double coordinate_m) const {
     return cell_index_of_scaled(coordinate_m / cell_m_);
   }
@@ -159,7 +163,8 @@ class SparseGrid {
   double cell_m_;
   float inv_cell_;
   int skip_min_rows_;
-  bool simd_;
+  GridPath path_;
+  bool avx512vl_;  // kSimd on an AVX-512 CPU: the key kernel's AVX-512VL build
   // While accumulating: the bounding box of the cells' (ix, iy), and the cell
   // of the run before the last (enter_run).
   std::int32_t min_ix_ = 0, max_ix_ = 0, min_iy_ = 0, max_iy_ = 0;

@@ -122,7 +122,9 @@ void SparseGrid::accumulate(std::span<const Eigen::Vector3f> points, std::span<c
   std::array<std::uint64_t, kKeyBlock> keys;
   std::array<std::uint64_t, kKeyBlock / 64> has_cell, normal_ok, odd_rows;
   const gd::KeyBlock out{keys.data(), has_cell.data(), normal_ok.data()};
-  const auto kernel = simd_ ? gd::cell_keys_avx2 : gd::cell_keys_scalar;
+  const auto kernel = path_ == GridPath::kScalar ? gd::cell_keys_scalar
+                      : avx512vl_                 ? gd::cell_keys_avx512vl
+                                                  : gd::cell_keys_avx2;
   std::uint64_t run_key = gd::kNoCell;
   std::uint32_t run_cell = 0;
   Sum4 point_sum{}, normal_sum{};

@@ -1,6 +1,6 @@
-// The grid's cell keys: the AVX2 kernel agrees exactly with the scalar
-// reference, the reference with the Eigen product it replaced, and a whole
-// grid built on either path is the same bit for bit.
+// The grid's cell keys: the AVX2 kernel and its AVX-512VL build agree
+// exactly with the scalar reference, the reference with the Eigen product it
+// replaced, and a whole grid built on any path is the same bit for bit.
 
 #include <catch2/catch.hpp>
 
@@ -9,9 +9,9 @@
 #include <random>
 #include <vector>
 
-#include "core/cpu_features.hpp"
 #include "grid/cell_keys.hpp"
 #include "grid/sparse_grid.hpp"
+#include "key_kernels.hpp"
 
 namespace travd {
 namespace {
@@ -63,11 +63,8 @@ gd::KeyTransform random_transform(std::mt19937& rng, bool transform) {
 
 }  // namespace
 
-TEST_CASE("cell keys: the AVX2 kernel matches the scalar reference exactly", "[grid][simd]") {
-  if (!cpu_has_avx2_fma()) {
-    WARN("CPU without AVX2/FMA: the AVX2 kernel is not run");
-    return;
-  }
+TEST_CASE("cell keys: every SIMD kernel matches the scalar reference exactly", "[grid][simd]") {
+  const std::vector<test::KeyKernel> kernels = test::simd_key_kernels();
   std::mt19937 rng(7);
   // Counts that are and are not multiples of the 8-point step and the 64-bit words.
   for (const std::size_t count : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{8}, std::size_t{63},
@@ -76,13 +73,16 @@ TEST_CASE("cell keys: the AVX2 kernel matches the scalar reference exactly", "[g
       for (int trial = 0; trial < 200; ++trial) {
         const auto points = random_triples(rng, count), normals = random_triples(rng, count);
         const gd::KeyTransform t = random_transform(rng, transform);
-        Keys a(count), b(count);
+        Keys a(count);
         gd::cell_keys_scalar(t, points.data(), normals.data(), count, nullptr, a.block());
-        gd::cell_keys_avx2(t, points.data(), normals.data(), count, nullptr, b.block());
-        INFO("count " << count << " transform " << transform << " trial " << trial);
-        REQUIRE(a.keys == b.keys);
-        REQUIRE(a.has_cell == b.has_cell);
-        REQUIRE(a.normal_ok == b.normal_ok);
+        for (const test::KeyKernel& kernel : kernels) {
+          Keys b(count);
+          kernel.run(t, points.data(), normals.data(), count, nullptr, b.block());
+          INFO(kernel.name << " count " << count << " transform " << transform << " trial " << trial);
+          REQUIRE(a.keys == b.keys);
+          REQUIRE(a.has_cell == b.has_cell);
+          REQUIRE(a.normal_ok == b.normal_ok);
+        }
       }
     }
   }
@@ -137,22 +137,27 @@ TEST_CASE("grid: the SIMD and scalar paths build the same grid bit for bit", "[g
   CameraToMap pose = CameraToMap::Identity();
   pose.linear() = Eigen::AngleAxisd(-1.9, Eigen::Vector3d::UnitX()).toRotationMatrix();
   pose.translation() = Eigen::Vector3d(0.1, -0.2, 0.5);
-  SparseGrid scalar(GridConfig{}, GridPath::kScalar), simd(GridConfig{}, GridPath::kSimd);
+  SparseGrid scalar(GridConfig{}, GridPath::kScalar);
   CHECK(scalar.path() == GridPath::kScalar);
-  if (simd.path() != GridPath::kSimd) WARN("CPU without AVX2/FMA: comparing the scalar path with itself");
-  for (const bool map_frame : {false, true}) {
-    if (map_frame) {
-      scalar.build_map_frame(points, normals);
-      simd.build_map_frame(points, normals);
-    } else {
-      scalar.build(points, normals, pose);
-      simd.build(points, normals, pose);
+  // kSimd runs the AVX-512VL build where the CPU has it, kAvx2 the AVX2 one.
+  for (const GridPath path : {GridPath::kSimd, GridPath::kAvx2}) {
+    SparseGrid simd(GridConfig{}, path);
+    if (simd.path() != path) WARN("CPU without AVX2/FMA: comparing the scalar path with itself");
+    for (const bool map_frame : {false, true}) {
+      if (map_frame) {
+        scalar.build_map_frame(points, normals);
+        simd.build_map_frame(points, normals);
+      } else {
+        scalar.build(points, normals, pose);
+        simd.build(points, normals, pose);
+      }
+      INFO("path " << static_cast<int>(path) << " map frame " << map_frame);
+      REQUIRE(scalar.cells().size() > 100);
+      REQUIRE(scalar.columns().size() == simd.columns().size());
+      REQUIRE(scalar.cells().size() == simd.cells().size());
+      CHECK(std::memcmp(scalar.columns().data(), simd.columns().data(), scalar.columns().size_bytes()) == 0);
+      CHECK(std::memcmp(scalar.cells().data(), simd.cells().data(), scalar.cells().size_bytes()) == 0);
     }
-    REQUIRE(scalar.cells().size() > 100);
-    REQUIRE(scalar.columns().size() == simd.columns().size());
-    REQUIRE(scalar.cells().size() == simd.cells().size());
-    CHECK(std::memcmp(scalar.columns().data(), simd.columns().data(), scalar.columns().size_bytes()) == 0);
-    CHECK(std::memcmp(scalar.cells().data(), simd.cells().data(), scalar.cells().size_bytes()) == 0);
   }
 }
 

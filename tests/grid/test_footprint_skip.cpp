@@ -1,4 +1,4 @@
-// The grid's footprint skip (grid/cell_keys.hpp): both kernels drop the same
+// The grid's footprint skip (grid/cell_keys.hpp): all kernels drop the same
 // points, the ones the formula names on a fronto-parallel plane, only on odd
 // rows, and nothing when the cells span fewer rows than the threshold.
 
@@ -9,9 +9,9 @@
 #include <random>
 #include <vector>
 
-#include "core/cpu_features.hpp"
 #include "grid/cell_keys.hpp"
 #include "grid/sparse_grid.hpp"
+#include "key_kernels.hpp"
 
 namespace travd {
 namespace {
@@ -67,11 +67,9 @@ std::uint32_t total_points(const SparseGrid& grid) {
 
 }  // namespace
 
-TEST_CASE("footprint skip: the AVX2 kernel drops exactly the scalar reference's points", "[grid][simd]") {
-  if (!cpu_has_avx2_fma()) {
-    WARN("CPU without AVX2/FMA: the AVX2 kernel is not run");
-    return;
-  }
+TEST_CASE("footprint skip: every SIMD kernel drops exactly the scalar reference's points", "[grid][simd]") {
+  const std::vector<test::KeyKernel> kernels = test::simd_key_kernels();
+  if (kernels.empty()) return;
   std::mt19937 rng(17);
   std::uniform_int_distribution<std::uint64_t> word;
   std::size_t dropped = 0, kept = 0;
@@ -100,14 +98,18 @@ TEST_CASE("footprint skip: the AVX2 kernel drops exactly the scalar reference's 
           const double scale = min_rows * range2 / along;
           if (std::isfinite(scale) && scale > 0.0 && scale < 1e30) t.skip_scale = static_cast<float>(scale);
         }
-        Keys a(count), b(count), off(count);
+        Keys a(count), off(count);
         gd::cell_keys_scalar(t, points.data(), normals.data(), count, skippable.data(), a.block());
-        gd::cell_keys_avx2(t, points.data(), normals.data(), count, skippable.data(), b.block());
         gd::cell_keys_scalar(t, points.data(), normals.data(), count, nullptr, off.block());
         INFO("count " << count << " min_rows " << min_rows << " trial " << trial);
-        REQUIRE(a.keys == b.keys);
-        REQUIRE(a.has_cell == b.has_cell);
-        REQUIRE(a.normal_ok == b.normal_ok);
+        for (const test::KeyKernel& kernel : kernels) {
+          Keys b(count);
+          kernel.run(t, points.data(), normals.data(), count, skippable.data(), b.block());
+          INFO(kernel.name);
+          REQUIRE(a.keys == b.keys);
+          REQUIRE(a.has_cell == b.has_cell);
+          REQUIRE(a.normal_ok == b.normal_ok);
+        }
         for (std::size_t i = 0; i < count; ++i) {
           const bool skippable_i = ((skippable[i / 64] >> (i % 64)) & 1u) != 0;
           // Only skippable points with a cell and a finite normal are dropped.
@@ -136,9 +138,9 @@ TEST_CASE("footprint skip: on a fronto-parallel plane the odd rows inside cell_m
   // exactly 4 (the threshold, which drops: >=).
   const int width = 637, height = 480;  // odd width: rows start inside 8-point steps and words
   const double f = 500.0, cx = 318.0, cy = 241.0;
-  for (const bool simd : {false, true}) {
-    if (simd && !cpu_has_avx2_fma()) continue;
-    const auto kernel = simd ? gd::cell_keys_avx2 : gd::cell_keys_scalar;
+  std::vector<test::KeyKernel> kernels = test::simd_key_kernels();
+  kernels.insert(kernels.begin(), test::KeyKernel{"scalar", gd::cell_keys_scalar});
+  for (const test::KeyKernel& kernel : kernels) {
     for (const double depth : {4.0, 5.0}) {
       const Plane plane(width, height, f, cx, cy, depth);
       const std::size_t count = plane.points.size();
@@ -152,7 +154,7 @@ TEST_CASE("footprint skip: on a fronto-parallel plane the odd rows inside cell_m
       t.skip_scale = static_cast<float>(0.04 * f);
       REQUIRE(t.skip_scale == 20.0f);
       Keys k(count);
-      kernel(t, plane.points[0].data(), plane.normals[0].data(), count, odd.data(), k.block());
+      kernel.run(t, plane.points[0].data(), plane.normals[0].data(), count, odd.data(), k.block());
       std::size_t dropped = 0, near_threshold = 0;
       for (std::size_t i = 0; i < count; ++i) {
         const Eigen::Vector3d p = plane.points[i].cast<double>();
@@ -162,7 +164,7 @@ TEST_CASE("footprint skip: on a fronto-parallel plane the odd rows inside cell_m
           continue;
         }
         const bool expect_dropped = (i / width) % 2 == 1 && rows >= 4.0;
-        INFO("simd " << simd << " depth " << depth << " pixel " << i % width << "," << i / width << " rows " << rows);
+        INFO(kernel.name << " depth " << depth << " pixel " << i % width << "," << i / width << " rows " << rows);
         REQUIRE(k.has(i) == !expect_dropped);
         dropped += expect_dropped ? 1u : 0u;
       }
@@ -184,7 +186,7 @@ TEST_CASE("footprint skip: SparseGrid drops odd rows only, and nothing from a fa
   const GridImage image{static_cast<std::size_t>(width), f};
   const CameraToMap pose = CameraToMap::Identity();
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (const GridPath path : {GridPath::kScalar, GridPath::kSimd}) {
+  for (const GridPath path : {GridPath::kScalar, GridPath::kSimd, GridPath::kAvx2}) {
     SparseGrid grid(GridConfig{0.04, 4}, path), off(GridConfig{0.04, 0}, path);
     // One valid row at a time, on the optical axis's rows: at 4 m every pixel
     // of rows 240-242 is inside the disc, so an odd row loses all its points.
