@@ -12,6 +12,9 @@
 
 #include "core/inline_hints.hpp"
 #include "grid/cell_keys.hpp"
+#if defined(__AVX512F__)
+#include "grid/cell_keys_zmm.hpp"
+#endif
 
 namespace travd::grid_detail {
 namespace {
@@ -130,6 +133,27 @@ void TRAVD_CELL_KEYS_ENTRY(const KeyTransform& kt, const float* points, const fl
   };
   std::size_t i = 0;
   unsigned normal_bits = 0;
+#if defined(__AVX512F__)
+  // The AVX-512 build: sixteen points per step (cell_keys_zmm.hpp), the
+  // last 0-15 by the eight-point steps below.
+  const Constants16 c16 = constants16(kt);
+  const auto skip_bits16 = [skip, skippable](std::size_t j) {
+    return skip ? static_cast<unsigned>((skippable[j / 64] >> (j % 64)) & 0xffffu) : 0u;
+  };
+  if (kt.transform) {
+    for (; i + 16 <= count; i += 16) {
+      const unsigned cell_bits =
+          keys16(true, c16, points + 3 * i, normals + 3 * i, skip_bits16(i), out.keys + i, &normal_bits);
+      put(i, cell_bits, normal_bits);
+    }
+  } else {
+    for (; i + 16 <= count; i += 16) {
+      const unsigned cell_bits =
+          keys16(false, c16, points + 3 * i, normals + 3 * i, skip_bits16(i), out.keys + i, &normal_bits);
+      put(i, cell_bits, normal_bits);
+    }
+  }
+#endif
   // The transform test hoisted out of the loop (keys8 is inlined in both).
   if (kt.transform) {
     for (; i + 8 <= count; i += 8) {

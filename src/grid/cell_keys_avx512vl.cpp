@@ -7,5 +7,11 @@
 // reference (tests/grid checks it). One source of truth: nothing of the
 // kernel is written here.
 
+// GCC 12 warns, falsely, of its own 512-bit intrinsics: their "undefined"
+// pass-through operand (`__m512 __Y = __Y`) "may be used uninitialized". The
+// state must be set before <immintrin.h> is first read.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #define TRAVD_CELL_KEYS_ENTRY cell_keys_avx512vl
 #include "grid/cell_keys_avx2.cpp"  // NOLINT(bugprone-suspicious-include)
