@@ -92,7 +92,8 @@ void cell_keys_avx2(const KeyTransform& t, const float* points, const float* nor
                     const std::uint64_t* skippable, const KeyBlock& out);
 
 // The same source built for AVX-512 F/VL/DQ/BW (cell_keys_avx512vl.cpp): 32
-// vector registers. Call only when cpu_has_avx512vl().
+// vector registers, sixteen points per step in 512-bit vectors
+// (cell_keys_zmm.hpp). Call only when cpu_has_avx512vl().
 void cell_keys_avx512vl(const KeyTransform& t, const float* points, const float* normals, std::size_t count,
                         const std::uint64_t* skippable, const KeyBlock& out);
 

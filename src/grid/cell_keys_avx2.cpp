@@ -4,7 +4,8 @@
 //
 // Built alone with -mavx2 -mfma (src/grid/CMakeLists.txt); called only when
 // cpu_has_avx2_fma() (core/cpu_features.hpp) says the CPU has both.
-// cell_keys_avx512vl.cpp builds this file again under another name.
+// cell_keys_avx512vl.cpp builds this file again under another name, with
+// sixteen-point steps in 512-bit vectors first (cell_keys_zmm.hpp).
 #include <immintrin.h>
 
 #include <cstddef>

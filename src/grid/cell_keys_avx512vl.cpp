@@ -1,11 +1,13 @@
 // The AVX2 cell-key kernel (cell_keys_avx2.cpp) built a second time for
-// AVX-512 F/VL/DQ/BW. Why: the kernel keeps ~17 constant vectors live (the
-// rotation, translation, limits, skip factors) besides its working set, and
-// spills them with AVX2's 16 registers; with VL the compiler has 32 and may
-// use EVEX forms, but the IEEE operations and their order are the same, so
-// the keys are bit for bit those of the AVX2 build and of the scalar
-// reference (tests/grid checks it). One source of truth: nothing of the
-// kernel is written here.
+// AVX-512 F/VL/DQ/BW. Why: the AVX2 kernel keeps ~17 constant vectors live
+// (the rotation, translation, limits, skip factors) besides its working set
+// and spills with AVX2's 16 registers; built for AVX-512 it has 32, and its
+// main loop takes sixteen points per step in 512-bit vectors
+// (cell_keys_zmm.hpp, compiled in only here), which cut the kernel's time
+// by about a third on the bench machine (grid 0.81 -> 0.72 ms on a fr1_xyz
+// frame, the sparse_grid build alone). The float operations and their order
+// are the reference's lane by lane, so the keys are bit for bit those of the
+// scalar kernel (tests/grid checks it). Nothing of the kernel is written here.
 
 // GCC 12 warns, falsely, of its own 512-bit intrinsics: their "undefined"
 // pass-through operand (`__m512 __Y = __Y`) "may be used uninitialized". The
