@@ -4,6 +4,8 @@
 //
 // Built alone with -mavx2 -mfma (src/grid/CMakeLists.txt); called only when
 // cpu_has_avx2_fma() (core/cpu_features.hpp) says the CPU has both.
+// cell_keys_avx512vl.cpp builds this file again under another name, with
+// sixteen-point steps in 512-bit vectors first (cell_keys_zmm.hpp).
 #include <immintrin.h>
 
 #include <cstddef>
@@ -11,6 +13,9 @@
 
 #include "core/inline_hints.hpp"
 #include "grid/cell_keys.hpp"
+#if defined(__AVX512F__)
+#include "grid/cell_keys_zmm.hpp"
+#endif
 
 namespace travd::grid_detail {
 namespace {
@@ -101,7 +106,11 @@ TRAVD_INLINE unsigned keys8(bool transform, const Constants& c, const float* poi
 
 }  // namespace
 
-void cell_keys_avx2(const KeyTransform& kt, const float* points, const float* normals, std::size_t count,
+#ifndef TRAVD_CELL_KEYS_ENTRY
+#define TRAVD_CELL_KEYS_ENTRY cell_keys_avx2
+#endif
+
+void TRAVD_CELL_KEYS_ENTRY(const KeyTransform& kt, const float* points, const float* normals, std::size_t count,
                     const std::uint64_t* skippable, const KeyBlock& out) {
   Constants c;
   for (int a = 0; a < 3; ++a) {
@@ -125,6 +134,27 @@ void cell_keys_avx2(const KeyTransform& kt, const float* points, const float* no
   };
   std::size_t i = 0;
   unsigned normal_bits = 0;
+#if defined(__AVX512F__)
+  // The AVX-512 build: sixteen points per step (cell_keys_zmm.hpp), the
+  // last 0-15 by the eight-point steps below.
+  const Constants16 c16 = constants16(kt);
+  const auto skip_bits16 = [skip, skippable](std::size_t j) {
+    return skip ? static_cast<unsigned>((skippable[j / 64] >> (j % 64)) & 0xffffu) : 0u;
+  };
+  if (kt.transform) {
+    for (; i + 16 <= count; i += 16) {
+      const unsigned cell_bits =
+          keys16(true, c16, points + 3 * i, normals + 3 * i, skip_bits16(i), out.keys + i, &normal_bits);
+      put(i, cell_bits, normal_bits);
+    }
+  } else {
+    for (; i + 16 <= count; i += 16) {
+      const unsigned cell_bits =
+          keys16(false, c16, points + 3 * i, normals + 3 * i, skip_bits16(i), out.keys + i, &normal_bits);
+      put(i, cell_bits, normal_bits);
+    }
+  }
+#endif
   // The transform test hoisted out of the loop (keys8 is inlined in both).
   if (kt.transform) {
     for (; i + 8 <= count; i += 8) {
