@@ -16,24 +16,42 @@
 namespace travd::drop_screen {
 namespace {
 
-// z of eight packed xyz triples starting at triple p (z = p[2], p[5], ...):
-// each 128-bit half of three loads holds four triples.
-TRAVD_INLINE __m256 load_z8(const float* p) {
-  const __m256 m03 = _mm256_loadu2_m128(p + 12, p);
-  const __m256 m14 = _mm256_loadu2_m128(p + 16, p + 4);
-  const __m256 m25 = _mm256_loadu2_m128(p + 20, p + 8);
-  const __m256 z01 = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 1, 2, 2));  // p2 p2 p5 p5
-  const __m256 z23 = _mm256_shuffle_ps(m25, m25, _MM_SHUFFLE(3, 3, 0, 0));  // p8 p8 p11 p11
-  return _mm256_shuffle_ps(z01, z23, _MM_SHUFFLE(2, 0, 2, 0));
+// The z of eight packed xyz triples from triple p on are floats 2, 5, ..., 23
+// of the three 8-float loads at p, p + 8, p + 16; their positions modulo 8
+// (2, 5 | 0, 3, 6 | 1, 4, 7) do not overlap, so two blends put all eight in
+// one register, pixel kPixelOfLane[lane] in each lane: no shuffle. Every
+// group (whatever triple it starts at) comes out in the same lane order, so
+// the comparisons pair the right pixels and only the result bits need
+// reordering (kPixelBits).
+constexpr int kPixelOfLane[8] = {2, 5, 0, 3, 6, 1, 4, 7};
+
+TRAVD_INLINE __m256 load_z8_lanes(const float* p) {
+  const __m256 t = _mm256_blend_ps(_mm256_loadu_ps(p), _mm256_loadu_ps(p + 8), 0b0100'1001);
+  return _mm256_blend_ps(t, _mm256_loadu_ps(p + 16), 0b1001'0010);
 }
 
-TRAVD_INLINE unsigned candidates8(__m256 z, __m256 zo, __m256 s) {
+// kPixelBits.of[lane mask] = the same bits in pixel order.
+struct PixelBits {
+  std::uint8_t of[256];
+};
+constexpr PixelBits make_pixel_bits() {
+  PixelBits bits{};
+  for (unsigned mask = 0; mask < 256; ++mask) {
+    unsigned out = 0;
+    for (int lane = 0; lane < 8; ++lane) out |= ((mask >> lane) & 1u) << kPixelOfLane[lane];
+    bits.of[mask] = static_cast<std::uint8_t>(out);
+  }
+  return bits;
+}
+constexpr PixelBits kPixelBits = make_pixel_bits();
+
+TRAVD_INLINE std::uint64_t candidates8(__m256 z, __m256 zo, __m256 s) {
   const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
   const __m256 lo = _mm256_min_ps(z, zo);
   const __m256 d = _mm256_and_ps(_mm256_sub_ps(zo, z), abs_mask);
   const __m256 jump = _mm256_cmp_ps(d, _mm256_mul_ps(_mm256_mul_ps(s, lo), lo), _CMP_GT_OQ);
   const __m256 one_nan = _mm256_xor_ps(_mm256_cmp_ps(z, z, _CMP_UNORD_Q), _mm256_cmp_ps(zo, zo, _CMP_UNORD_Q));
-  return static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(jump, one_nan)));
+  return kPixelBits.of[static_cast<unsigned>(_mm256_movemask_ps(_mm256_or_ps(jump, one_nan)))];
 }
 
 }  // namespace
@@ -47,9 +65,9 @@ void flag_pairs_avx2(const float* z, std::size_t n, std::size_t n_right, std::si
   // whose pixels below k .. k + 7 do.
   std::size_t k = 0;
   for (; k + 8 <= n_right; k += 8) {
-    const __m256 zk = load_z8(p + 3 * k);
-    std::uint64_t bits = candidates8(zk, load_z8(p + 3 * k + 3), s);
-    if (below != 0) out.below[k / 64] |= std::uint64_t{candidates8(zk, load_z8(p + 3 * (k + below)), s)} << (k % 64);
+    const __m256 zk = load_z8_lanes(p + 3 * k);
+    const std::uint64_t bits = candidates8(zk, load_z8_lanes(p + 3 * k + 3), s);
+    if (below != 0) out.below[k / 64] |= candidates8(zk, load_z8_lanes(p + 3 * (k + below)), s) << (k % 64);
     out.right[k / 64] |= bits << (k % 64);
   }
   right_done = k;
@@ -58,7 +76,7 @@ void flag_pairs_avx2(const float* z, std::size_t n, std::size_t n_right, std::si
     return;
   }
   for (; k + 8 <= n; k += 8) {
-    out.below[k / 64] |= std::uint64_t{candidates8(load_z8(p + 3 * k), load_z8(p + 3 * (k + below)), s)} << (k % 64);
+    out.below[k / 64] |= candidates8(load_z8_lanes(p + 3 * k), load_z8_lanes(p + 3 * (k + below)), s) << (k % 64);
   }
   below_done = k;
 }
