@@ -48,20 +48,24 @@ Labeller::Labeller(const LabelConfig& config, double cell_m)
 }
 
 void Labeller::reserve(std::size_t max_columns) {
-  kept_min_z_.reserve(max_columns);
-  kept_max_z_.reserve(max_columns);
+  kept_min_z_.reserve(max_columns + 1);
+  kept_max_z_.reserve(max_columns + 1);
   steep_raw_.reserve(max_columns);
   steep_eroded_.reserve(max_columns);
+  incomplete_.reserve(max_columns + 1);
 }
 
 void Labeller::label(const SparseGrid& grid, const Eigen::Vector3d& camera_position_map, FrameLabels& out,
                      std::span<const DropEdge> drops, std::span<const TruncatedColumn> truncated) {
   const std::size_t n = grid.columns().size();
   out.columns.resize(n);
-  kept_min_z_.resize(n);
-  kept_max_z_.resize(n);
+  // One more: the NaN entry absent neighbours read (apply_step_rule).
+  kept_min_z_.resize(n + 1);
+  kept_max_z_.resize(n + 1);
+  kept_min_z_[n] = kept_max_z_[n] = std::numeric_limits<float>::quiet_NaN();
   steep_raw_.resize(n);
   steep_eroded_.resize(n);
+  incomplete_.resize(n + 1);
 
   apply_vehicle_height(grid, camera_position_map.cast<float>(), out);
   apply_step_rule(grid, out);
@@ -101,11 +105,14 @@ void Labeller::apply_vehicle_height(const SparseGrid& grid, const Eigen::Vector3
 void Labeller::apply_step_rule(const SparseGrid& grid, FrameLabels& out) const {
   const auto columns = grid.columns();
   const auto max_step = static_cast<float>(config_.max_step_m);
+  // Absent and unobserved neighbours read NaN (index n: label() sizes the
+  // arrays n + 1), which std::min / std::max with the running value first
+  // ignore: no branch per neighbour.
+  const std::size_t absent = columns.size();
   for (std::size_t c = 0; c < columns.size(); ++c) {
     if (!observed(c)) continue;
     float nb_lo = kept_min_z_[c], nb_hi = kept_max_z_[c];
-    for_each_column_at(grid, columns[c].ix, columns[c].iy, step_disc_, [&](std::size_t o) {
-      if (!observed(o)) return;
+    for_each_column_slot_at(grid, columns[c].ix, columns[c].iy, step_disc_, absent, [&](std::size_t o) {
       nb_lo = std::min(nb_lo, kept_min_z_[o]);
       nb_hi = std::max(nb_hi, kept_max_z_[o]);
     });
@@ -131,14 +138,19 @@ void Labeller::apply_drop_edges(const SparseGrid& grid, std::span<const DropEdge
 // No traversable verdict within step_radius_m of a partly seen column (or of a
 // shadow edge's near column, which keeps its own height: it was seen whole).
 void Labeller::apply_truncated_columns(const SparseGrid& grid, std::span<const TruncatedColumn> truncated,
-                                       FrameLabels& out) const {
+                                       FrameLabels& out) {
+  // The neighbourhoods' marks go to a per-column scratch with a spare entry
+  // for absent neighbours (index n), then into the labels: no branch per
+  // neighbour (as in apply_step_rule).
+  const std::size_t n = grid.columns().size();
+  std::fill(incomplete_.begin(), incomplete_.end(), std::uint8_t{0});
   for (const TruncatedColumn& t : truncated) {
     if (const std::int64_t self = grid.find_column(t.ix, t.iy); self >= 0 && !t.seen_whole) {
       out.columns[static_cast<std::size_t>(self)].reasons |= kReasonTruncated;
     }
-    for_each_column_at(grid, t.ix, t.iy, step_disc_,
-                       [&](std::size_t o) { out.columns[o].reasons |= kReasonIncomplete; });
+    for_each_column_slot_at(grid, t.ix, t.iy, step_disc_, n, [&](std::size_t o) { incomplete_[o] = kReasonIncomplete; });
   }
+  for (std::size_t c = 0; c < n; ++c) out.columns[c].reasons |= incomplete_[c];
 }
 
 // Slope rule (III-F): opening of the steep mask with a cross. Erosion first

@@ -106,7 +106,7 @@ class Labeller {
   void apply_step_rule(const SparseGrid& grid, FrameLabels& out) const;
   void apply_drop_edges(const SparseGrid& grid, std::span<const DropEdge> drops, FrameLabels& out) const;
   void apply_truncated_columns(const SparseGrid& grid, std::span<const TruncatedColumn> truncated,
-                               FrameLabels& out) const;
+                               FrameLabels& out);
   void apply_slope_opening(const SparseGrid& grid, FrameLabels& out);
   void apply_eq11(FrameLabels& out) const;
 
@@ -120,6 +120,7 @@ class Labeller {
   std::vector<ColumnOffset> slope_cross_;  // the opening's cross, centre excluded
   std::vector<float> kept_min_z_, kept_max_z_;  // per column, over kept cells; NaN: none kept
   std::vector<std::uint8_t> steep_raw_, steep_eroded_;
+  std::vector<std::uint8_t> incomplete_;  // per column + 1 spare: kReasonIncomplete or 0 (apply_truncated_columns)
 };
 
 }  // namespace travd

@@ -17,6 +17,12 @@
 //  - for_each_column_at(grid, ix, iy, offsets, visit) calls visit(k) for each
 //    offset in order whose column (ix + dx, iy + dy) the grid holds, k its
 //    index into grid.columns(). Rules filter further (e.g. observed columns).
+//  - for_each_column_slot_at(grid, ix, iy, offsets, absent, visit) calls
+//    visit(k) for every offset in order, k = absent where the grid holds no
+//    column: for a rule whose per-column arrays hold a neutral entry at index
+//    absent, so that its loop does not branch on whether each neighbour
+//    exists (which a real frame's ragged footprint makes unpredictable).
+//    for_each_column_at() is this loop, skipping absent.
 #pragma once
 
 #include <cmath>
@@ -57,12 +63,21 @@ struct ColumnOffset {
 }
 
 template <typename Visit>
-inline void for_each_column_at(const SparseGrid& grid, std::int32_t ix, std::int32_t iy,
-                               std::span<const ColumnOffset> offsets, Visit&& visit) {
+inline void for_each_column_slot_at(const SparseGrid& grid, std::int32_t ix, std::int32_t iy,
+                                    std::span<const ColumnOffset> offsets, std::size_t absent, Visit&& visit) {
   for (const ColumnOffset& offset : offsets) {
     const std::int64_t other = grid.find_column(ix + offset.dx, iy + offset.dy);
-    if (other >= 0) visit(static_cast<std::size_t>(other));
+    visit(other >= 0 ? static_cast<std::size_t>(other) : absent);
   }
+}
+
+template <typename Visit>
+inline void for_each_column_at(const SparseGrid& grid, std::int32_t ix, std::int32_t iy,
+                               std::span<const ColumnOffset> offsets, Visit&& visit) {
+  constexpr std::size_t kAbsent = SIZE_MAX;
+  for_each_column_slot_at(grid, ix, iy, offsets, kAbsent, [&](std::size_t k) {
+    if (k != kAbsent) visit(k);
+  });
 }
 
 }  // namespace travd
