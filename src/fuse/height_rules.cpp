@@ -33,6 +33,9 @@ void TraversabilityMap::reserve_frame(std::size_t max_columns) {
                     4 * static_cast<std::size_t>(reach_cells_) + 1;
   heights_.reserve(side * side);
   decided_.reserve(side * side);
+  row_lo_.reserve(side);
+  row_hi_.reserve(side);
+  row_gaps_.reserve(side);
 }
 
 MapCell* TraversabilityMap::cell_at(std::int32_t ix, std::int32_t iy, std::int64_t& cached_tile) {
@@ -67,28 +70,41 @@ void TraversabilityMap::apply_height_rules(const MapBounds& box) {
   }
 
   // The step rule for every cell within reach of the frame's box: all of
-  // their neighbours lie inside the scratch box.
+  // their neighbours lie inside the scratch box. A row at a time, one disc
+  // offset at a time over the whole row: contiguous reads without a branch,
+  // which the compiler vectorises. A neighbour without a height is NaN, which
+  // std::min / std::max with the running value first ignore (and a centre
+  // without one is skipped below); min and max do not depend on the order.
+  const auto inner = static_cast<std::size_t>(width - 2 * reach);
+  row_lo_.resize(inner);
+  row_hi_.resize(inner);
+  row_gaps_.resize(inner);
+  float* lo = row_lo_.data();
+  float* hi = row_hi_.data();
+  std::uint32_t* gaps = row_gaps_.data();
   for (std::int64_t r = reach; r < height - reach; ++r) {
-    const auto iy = static_cast<std::int32_t>(scratch_box_.min_iy + r);
-    for (std::int64_t c = reach; c < width - reach; ++c) {
-      const std::size_t centre = static_cast<std::size_t>(r * width + c);
-      const float h = heights_[centre];
-      if (std::isnan(h)) continue;
-      float lo = h, hi = h;
-      bool complete = true;
-      for (const ColumnOffset& o : step_disc_) {
-        const float n = heights_[static_cast<std::size_t>((r + o.dy) * width + (c + o.dx))];
-        if (std::isnan(n)) {
-          complete = false;
-        } else {
-          lo = std::min(lo, n);
-          hi = std::max(hi, n);
-        }
+    const float* centre_row = heights_.data() + r * width + reach;
+    for (std::size_t k = 0; k < inner; ++k) {
+      lo[k] = hi[k] = centre_row[k];
+      gaps[k] = 0;
+    }
+    for (const ColumnOffset& o : step_disc_) {
+      const float* n = centre_row + o.dy * width + o.dx;
+      for (std::size_t k = 0; k < inner; ++k) {
+        lo[k] = std::min(lo[k], n[k]);
+        hi[k] = std::max(hi[k], n[k]);
+        gaps[k] |= static_cast<std::uint32_t>(n[k] != n[k]);
       }
-      const bool step = hi - h > max_step_m_ || h - lo > max_step_m_;
+    }
+    const auto iy = static_cast<std::int32_t>(scratch_box_.min_iy + r);
+    for (std::size_t k = 0; k < inner; ++k) {
+      const float h = centre_row[k];
+      if (std::isnan(h)) continue;
+      const bool step = hi[k] - h > max_step_m_ || h - lo[k] > max_step_m_;
+      const auto c = static_cast<std::int64_t>(k) + reach;
       MapCell* cell = cell_at(static_cast<std::int32_t>(scratch_box_.min_ix + c), iy, tile);
       cell->flags = static_cast<std::uint8_t>(step ? (cell->flags | kCellFusedStep) : (cell->flags & ~kCellFusedStep));
-      decided_[centre] = complete && !step ? 1 : 0;
+      decided_[static_cast<std::size_t>(r * width + c)] = gaps[k] == 0 && !step ? 1 : 0;
     }
   }
 }

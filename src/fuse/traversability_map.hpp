@@ -146,6 +146,8 @@ class TraversabilityMap {
   MapBounds scratch_box_;               // what heights_ covers: the frame's box dilated by 2 * reach
   std::vector<float> heights_;          // fused heights there, NaN = none
   std::vector<std::uint8_t> decided_;   // per heights_ cell: every disc cell has a height, no step
+  std::vector<float> row_lo_, row_hi_;   // one row's disc minimum and maximum (apply_height_rules)
+  std::vector<std::uint32_t> row_gaps_;  // ... and whether a disc cell has no height (32-bit: the lanes of the floats)
 };
 
 // Calls visit(k, cell) for every cell of the window of width_cells x
