@@ -4,7 +4,8 @@
 // truncated-column rule (all within step_radius_m in x-y) and the slope
 // filter's cross (arm slope_filter_arm_cells) each look at the columns around
 // one column. The shapes are offset lists built once per Labeller;
-// for_each_column_at() is the single loop that visits them, so every rule
+// for_each_column_slot_at() is the single loop that visits them (and
+// for_each_column_at() that loop skipping absent columns), so every rule
 // visits its neighbourhood the same way, in the same order.
 //
 // Contract (pure, header-only, no allocation in the iterator):

@@ -39,7 +39,7 @@ TEST_CASE("the cross has four arms of arm cells, the centre excluded", "[label][
   CHECK(travd::cross_offsets(0).empty());
 }
 
-TEST_CASE("for_each_column_at visits the grid's columns at the offsets, in order", "[label][neighbourhood]") {
+TEST_CASE("for_each_column_at and for_each_column_slot_at visit the offsets in order", "[label][neighbourhood]") {
   // Points in three columns of 4 cm: (0,0), (1,0), (0,-2).
   travd::SparseGrid grid{travd::GridConfig{0.04}};
   const std::vector<Eigen::Vector3f> points{{0.02f, 0.02f, 0.0f}, {0.06f, 0.02f, 0.0f}, {0.02f, -0.06f, 0.0f}};
@@ -52,4 +52,18 @@ TEST_CASE("for_each_column_at visits the grid's columns at the offsets, in order
     visited.emplace_back(grid.columns()[k].ix, grid.columns()[k].iy);
   });
   CHECK(visited == std::vector<std::pair<int, int>>{{1, 0}, {0, -2}});
+
+  // The slot loop visits every offset, absent columns as the given index.
+  constexpr std::size_t kAbsent = 99;
+  std::vector<std::pair<int, int>> slots;
+  travd::for_each_column_slot_at(grid, 0, 0, travd::cross_offsets(2), kAbsent, [&](std::size_t k) {
+    if (k == kAbsent) {
+      slots.emplace_back(99, 99);
+    } else {
+      slots.emplace_back(grid.columns()[k].ix, grid.columns()[k].iy);
+    }
+  });
+  // cross_offsets(2): (1,0) (-1,0) (0,1) (0,-1) (2,0) (-2,0) (0,2) (0,-2).
+  CHECK(slots == std::vector<std::pair<int, int>>{{1, 0}, {99, 99}, {99, 99}, {99, 99},
+                                                  {99, 99}, {99, 99}, {99, 99}, {0, -2}});
 }
