@@ -46,8 +46,9 @@ class KeyframeModel {
   [[nodiscard]] const Eigen::Vector3f& point(int index) const { return pixels_[static_cast<std::size_t>(index)].point; }
   [[nodiscard]] const Eigen::Vector3f& normal(int index) const { return pixels_[static_cast<std::size_t>(index)].normal; }
   // The model as the SIMD kernel reads it: one record per pixel (point, pad,
-  // normal, pad: point_to_plane_kernel.hpp), row-major over width() x height(), and the projection onto that grid
-  // (index = int(v) * width + int(u) with u = fx x / z + cx + 0.5, ...).
+  // normal, pad: point_to_plane_kernel.hpp), row-major over width() x
+  // height(), and the projection onto that grid (index = int(v) * width +
+  // int(u) with u = fx x / z + cx + 0.5, ...).
   struct Projection {
     float fx, fy, cx, cy;
     int width, height;

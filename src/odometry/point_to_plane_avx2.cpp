@@ -22,15 +22,11 @@ double horizontal_sum(__m256 v) {
   return _mm_cvtsd_f64(_mm_add_sd(s2, _mm_unpackhi_pd(s2, s2)));
 }
 
-// The model records of eight samples as coordinates, lane l from record
-// at[l]. Why not gathers: six of them (48 element loads, each through the
-// gather unit) cost more than 16 half-record loads and 14 in-lane shuffles;
-// lanes l and l + 4 share a 128-bit half, so a 4 x 4 transpose per half does it.
-struct ModelPoints {
-  __m256 x, y, z, nx, ny, nz;
-};
-
-// Three consecutive floats at `offset` of the eight records, transposed.
+// Three consecutive floats at `offset` (0: the point, kRecordNormalOffset:
+// the normal) of eight model records, lane l from record at[l], as x, y, z.
+// Why not gathers: six of them (48 element loads, each through the gather
+// unit) cost more than 16 half-record loads and 14 in-lane shuffles; lanes l
+// and l + 4 share a 128-bit half, so a 4 x 4 transpose per half does it.
 struct Coordinates {
   __m256 x, y, z;
 };
@@ -47,15 +43,9 @@ Coordinates load_transposed(const float* records, const int* at, int offset) {
   return {_mm256_shuffle_ps(t0, t2, 0x44), _mm256_shuffle_ps(t0, t2, 0xEE), _mm256_shuffle_ps(t1, t3, 0x44)};
 }
 
-ModelPoints load_records(const float* records, const int* at) {
-  const Coordinates p = load_transposed(records, at, 0);
-  const Coordinates n = load_transposed(records, at, kRecordNormalOffset);
-  return {p.x, p.y, p.z, n.x, n.y, n.z};
-}
-
 // Samples ahead whose model records are prefetched. Without it the kernel
-// waits on its first gather of each record (perf, 2026-12-24: ~45 % of its
-// time on the mz gather): the model (~2.5 MB at 640x480, stride 2) is mostly
+// waits on its first load of each record (perf, 2026-12-24, when the records
+// were gathered: ~45 % of its time on the first gather): the model (~2.5 MB at 640x480, stride 2) is mostly
 // not in L2 when a pass reaches it. 32..128 measured alike (travd odometry on
 // a simulated sequence: 1.1 ms a frame against 1.7 without).
 constexpr std::size_t kPrefetchAhead = 64;
@@ -159,7 +149,8 @@ void accumulate_avx2(const KernelInput& in, KernelSums& out) {
                                              _mm256_cvttps_epi32(u));
       alignas(32) int at[8];
       _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_and_si256(index, _mm256_castps_si256(ok)));
-      const auto [mx, my, mz, nx, ny, nz] = load_records(records, at);
+      const auto [mx, my, mz] = load_transposed(records, at, 0);
+      const auto [nx, ny, nz] = load_transposed(records, at, kRecordNormalOffset);
       ok = _mm256_and_ps(ok, _mm256_cmp_ps(mz, zero, _CMP_GT_OQ));
       const __m256 dx = _mm256_sub_ps(qx, mx);
       const __m256 dy = _mm256_sub_ps(qy, my);
